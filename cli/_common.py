@@ -1,0 +1,68 @@
+"""Options and error handling shared by the commands."""
+
+from __future__ import annotations
+
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+
+import click
+
+from curvedfold.errors import CurvedFoldError, SpecError
+
+specs_argument = click.argument(
+    "specs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+overwrite_option = click.option("--overwrite", is_flag=True, help="Replace existing output files.")
+
+
+class BadInput(click.ClickException):
+    """A user's mistake: one line on stderr, exit 2."""
+
+    exit_code = 2
+
+
+def fail_input(message: str) -> None:
+    raise BadInput(message)
+
+
+@contextmanager
+def library_errors():
+    """Turn library errors into one-line messages: SpecError exit 2, others exit 1."""
+    try:
+        yield
+    except SpecError as err:
+        raise BadInput(str(err)) from None
+    except CurvedFoldError as err:
+        raise click.ClickException(str(err)) from None
+
+
+def say(message: str) -> None:
+    """A message for people, on stderr."""
+    click.echo(message, err=True)
+
+
+def progress(items, label: str):
+    """A progress bar on a terminal (stderr); the plain iterable when piped."""
+    items = list(items)
+    if sys.stderr.isatty() and len(items) > 1:
+        return click.progressbar(items, label=label, file=sys.stderr)
+    return _Plain(items)
+
+
+class _Plain:
+    def __init__(self, items):
+        self.items = items
+
+    def __enter__(self):
+        return iter(self.items)
+
+    def __exit__(self, *exc):
+        return False
+
+
+def load(path: Path):
+    """Read a spec file as a FoldModel; errors name the file and field."""
+    from curvedfold.spec import read_spec
+
+    with library_errors():
+        return read_spec(path).model()

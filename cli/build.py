@@ -1,0 +1,69 @@
+"""curvedfold build SPEC... -o DIR: write DIR/NAME.{obj,glb,svg,fold,report.json}."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ._common import (BadInput, library_errors, load, overwrite_option, progress, say,
+                      specs_argument)
+
+#: --format name -> file suffix
+OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
+
+
+def _formats(ctx, param, value):
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    bad = [n for n in names if n not in OUTPUTS]
+    if bad or not names:
+        raise click.BadParameter(f"expected a comma-separated list of {', '.join(OUTPUTS)}, got {value!r}")
+    return names
+
+
+def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool) -> tuple[object, list[Path]]:
+    """Build one spec and write its outputs; every output is made before any is written."""
+    from curvedfold.exchange import format_for, to_bytes, write_atomic
+
+    model = load(path)
+    targets = [out_dir / f"{model.name}{OUTPUTS[f]}" for f in formats]
+    existing = [t for t in targets if t.exists()]
+    if existing and not overwrite:
+        raise BadInput(f"{existing[0]} exists; use --overwrite to replace it")
+    with library_errors():
+        blobs = [to_bytes(model, format_for(t)) for t in targets]
+        report = model.report()
+    for t, blob in zip(targets, blobs):
+        write_atomic(t, blob)
+    return report, targets
+
+
+@click.command("build")
+@specs_argument
+@click.option("-o", "--out", "out_dir", required=True,
+              type=click.Path(file_okay=False, path_type=Path), help="Output folder.")
+@click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,
+              callback=_formats, help="Outputs to write, comma-separated.")
+@overwrite_option
+@click.option("-q", "--quiet", is_flag=True, help="Do not print the report tables.")
+def command(specs, out_dir, formats, overwrite, quiet):
+    """Build each SPEC (TOML or JSON) and write its outputs into OUT.
+
+    Prints each model's developability table. Exits 2 if a spec is invalid or
+    an output exists without --overwrite, 1 if a model cannot be built, else 0
+    (use `curvedfold check` to gate on the tolerances).
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    status = 0
+    with progress(specs, "building") as bar:
+        for path in bar:
+            try:
+                report, targets = build_one(path, out_dir, formats, overwrite)
+            except click.ClickException as err:
+                say(f"error: {err.format_message()}")
+                status = max(status, err.exit_code)
+                continue
+            if not quiet:
+                click.echo(report.to_text())
+            say("wrote " + ", ".join(str(t) for t in targets))
+    raise SystemExit(status)

@@ -1,0 +1,67 @@
+"""Exporters, one module per format, behind one registry.
+
+Each format module has ``to_bytes(model)``; :func:`export` picks the format by
+the file's extension and writes atomically (a temporary file in the same
+folder, then a rename), so a failed export never leaves a partial file.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import ExportError
+
+__all__ = ["export", "to_bytes", "FORMATS", "format_for"]
+
+#: extension -> module name
+FORMATS = {".obj": "obj", ".glb": "gltf", ".svg": "svg", ".fold": "fold", ".json": "report",
+           ".txt": "report_text"}
+
+
+def format_for(path: str | Path) -> str:
+    """The format name for a path, by its extension."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise ExportError(f"{path}: unknown extension {suffix!r}; expected one of {', '.join(FORMATS)}")
+    return FORMATS[suffix]
+
+
+def to_bytes(obj, fmt: str) -> bytes:
+    """Serialise ``obj`` (a FoldModel) in format ``fmt`` (a value of :data:`FORMATS`)."""
+    from importlib import import_module
+
+    if fmt == "report_text":
+        return (obj.report().to_text() + "\n").encode()
+    return import_module(f"{__name__}.{fmt}").to_bytes(obj)
+
+
+def write_atomic(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def export(obj, path: str | Path) -> Path:
+    """Write ``obj`` to ``path`` in the format its extension names; returns the path."""
+    data = to_bytes(obj, format_for(path))
+    write_atomic(path, data)
+    return Path(path)

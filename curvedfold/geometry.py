@@ -1,0 +1,176 @@
+"""Discrete curve geometry: spline weights, frame integration, curve reconstruction.
+
+Pure array functions, batched over leading axes ``...``; the sample axis comes
+next and coordinates last: ``X (..., N, 3)``, ``k (..., N)``.
+
+The crease parameters (k, tau, alpha, k2d) are cubic splines through control
+values evenly spaced along the arc length (thesis 6.1.2 step 1). A spline
+through fixed knots is linear in its control values, so evaluating it at fixed
+points is one matrix product, ``values = ctrl @ W.T``, and the same matrix
+serves any batch of control values (:func:`spline_weights`).
+
+Curves are rebuilt from curvature and torsion by integrating the Frenet-Serret
+system with exact rotations instead of the thesis's leapfrog (6.7, 6.8): each
+half step is a fourth-order Magnus step
+
+.. math::
+
+    F_{j+1} = \\exp([\\omega_j]_\\times) F_j, \\qquad
+    \\omega_j = \\tfrac{h}{2}(w_1 + w_2) + \\tfrac{\\sqrt3}{12} h^2 \\, w_2 \\times w_1,
+
+with ``w = (-tau, 0, -k)`` at the two Gauss points of the step (the rows of
+``F`` are T, N, B). The rotations are chained by a parallel prefix product, so
+there is no Python loop over the samples, and the positions are Simpson's rule
+on T over each sample interval. Local errors are O(h^5), far below the
+discretisation error of the ruling model itself (O(h^3) per face).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+__all__ = [
+    "spline_weights",
+    "gauss_nodes",
+    "sample_nodes",
+    "rodrigues",
+    "prefix_product",
+    "integrate_frenet",
+    "polyline_curvature",
+]
+
+_G = np.sqrt(3.0) / 6.0
+#: Gauss points of one half step, as fractions of a whole sample interval.
+_HALF_STEP_GAUSS = np.array([0.25 - _G / 2, 0.25 + _G / 2, 0.75 - _G / 2, 0.75 + _G / 2])
+
+
+def sample_nodes(samples: int) -> np.ndarray:
+    """Normalised arc length u = s / L of the ``samples`` crease vertices, shape (N,)."""
+    return np.linspace(0.0, 1.0, samples)
+
+
+def gauss_nodes(samples: int) -> np.ndarray:
+    """Normalised arc length of the integrator's Gauss points, shape (4 (N-1),).
+
+    Each sample interval is split into two half steps with two Gauss points
+    each, in the order the integrator consumes them.
+    """
+    i = np.arange(samples - 1)[:, None]
+    return ((i + _HALF_STEP_GAUSS[None, :]) / (samples - 1)).ravel()
+
+
+@lru_cache(maxsize=256)
+def _weights(n_ctrl: int, kind: str, samples: int, nu: int) -> np.ndarray:
+    u = sample_nodes(samples) if kind == "samples" else gauss_nodes(samples)
+    spline = CubicSpline(np.linspace(0.0, 1.0, n_ctrl), np.eye(n_ctrl), axis=0)
+    if nu >= 0:
+        w = spline(u, nu)
+    else:  # antiderivative from u = 0
+        w = spline.antiderivative(-nu)(u)
+    w = np.ascontiguousarray(w.T)  # (C, M): values = ctrl @ w
+    w.setflags(write=False)
+    return w
+
+
+def spline_weights(n_ctrl: int, samples: int, *, at: str = "samples", nu: int = 0) -> np.ndarray:
+    """Matrix ``W (C, M)`` with ``spline(u) = ctrl @ W`` for ``ctrl (..., C)``.
+
+    The spline is scipy's not-a-knot cubic through ``n_ctrl`` values at
+    ``u = linspace(0, 1, n_ctrl)`` (a straight line for two values); ``nu`` is
+    the derivative order with respect to u (negative: antiderivative).
+    ``at`` picks the evaluation points: ``"samples"`` (:func:`sample_nodes`) or
+    ``"gauss"`` (:func:`gauss_nodes`).
+    """
+    return _weights(int(n_ctrl), at, int(samples), int(nu))
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    z = np.zeros_like(v[..., 0])
+    x, y, w = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack(
+        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
+    )
+
+
+def rodrigues(omega: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``exp([omega]x)``, shape (..., 3, 3), for rotation vectors (..., 3).
+
+    .. math:: R = I + \\frac{\\sin\\theta}{\\theta} K + \\frac{1 - \\cos\\theta}{\\theta^2} K^2
+
+    with series for small ``theta = |omega|``, so ``omega = 0`` gives exactly I.
+    """
+    theta2 = np.einsum("...i,...i->...", omega, omega)
+    theta = np.sqrt(theta2)
+    small = theta < 1e-4
+    safe = np.where(small, 1.0, theta)
+    a = np.where(small, 1.0 - theta2 / 6.0 + theta2**2 / 120.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - theta2 / 24.0 + theta2**2 / 720.0, (1.0 - np.cos(safe)) / safe**2)
+    k = _skew(omega)
+    eye = np.broadcast_to(np.eye(3), k.shape)
+    return eye + a[..., None, None] * k + b[..., None, None] * (k @ k)
+
+
+def prefix_product(steps: np.ndarray) -> np.ndarray:
+    """``G_j = E_{j-1} ... E_1 E_0`` for steps ``E (..., M, 3, 3)``; returns (..., M+1, 3, 3).
+
+    A Hillis-Steele scan: log2(M) batched matrix products instead of M
+    sequential ones. ``G_0`` is the identity.
+    """
+    shape = steps.shape[:-3]
+    eye = np.broadcast_to(np.eye(3), shape + (1, 3, 3))
+    g = np.concatenate([eye, steps], axis=-3)
+    d = 1
+    n = g.shape[-3]
+    while d < n:
+        g = np.concatenate([g[..., :d, :, :], g[..., d:, :, :] @ g[..., :-d, :, :]], axis=-3)
+        d *= 2
+    return g
+
+
+def integrate_frenet(
+    k_gauss: np.ndarray, tau_gauss: np.ndarray, step: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frenet frames and chords of the curve with curvature k and torsion tau.
+
+    Parameters
+    ----------
+    k_gauss, tau_gauss : (..., 4 (N-1))
+        Curvature and torsion at :func:`gauss_nodes`.
+    step : (...,)
+        Arc length between consecutive samples, ``L / (N - 1)``.
+
+    Returns
+    -------
+    frames : (..., N, 3, 3)
+        Rows T, N, B at the samples, relative to the frame of sample 0 (= I).
+    chords : (..., N-1, 3)
+        ``X_{i+1} - X_i`` in the same coordinates.
+    """
+    h = np.asarray(step, dtype=float)[..., None]
+    shape = k_gauss.shape[:-1]
+    k = k_gauss.reshape(shape + (-1, 2))
+    t = tau_gauss.reshape(shape + (-1, 2))
+    w = np.stack([-t, np.zeros_like(t), -k], axis=-1)  # (..., 2(N-1), 2, 3)
+    w1, w2 = w[..., 0, :], w[..., 1, :]
+    hs = (h / 2.0)[..., None]
+    omega = hs / 2.0 * (w1 + w2) + (np.sqrt(3.0) / 12.0) * hs**2 * np.cross(w2, w1)
+    fine = prefix_product(rodrigues(omega))  # (..., 2N-1, 3, 3)
+    tangent = fine[..., :, 0, :]
+    chords = h[..., None] / 6.0 * (tangent[..., 0:-1:2, :] + 4.0 * tangent[..., 1::2, :] + tangent[..., 2::2, :])
+    return fine[..., ::2, :, :], chords
+
+
+def polyline_curvature(points: np.ndarray) -> np.ndarray:
+    """Discrete curvature of a polyline at its interior vertices, (..., N-2).
+
+    The turning angle divided by the mean of the two adjacent edge lengths;
+    used in tests as an independent measure of a reconstructed curve.
+    """
+    d = np.diff(points, axis=-2)
+    length = np.linalg.norm(d, axis=-1)
+    u = d / length[..., None]
+    cosang = np.clip(np.einsum("...i,...i->...", u[..., :-1, :], u[..., 1:, :]), -1.0, 1.0)
+    return np.arccos(cosang) / (0.5 * (length[..., :-1] + length[..., 1:]))

@@ -1,0 +1,124 @@
+"""FoldModel: a sheet with its crease, the rulings on both sides, and its mesh.
+
+The data flow of DESIGN.md: Crease -> Ruling (left, right) -> Mesh -> report.
+A model may carry leading batch axes through its crease; the rulings are then
+batched too, and :meth:`FoldModel.mesh` / :meth:`FoldModel.report` work on one
+member at a time (``model[i]``) because members may differ in topology.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+import numpy as np
+
+from .crease import Crease
+from .developability import DevelopabilityReport, Tolerance
+from .errors import GeometryError
+from .mesh import Mesh, build_mesh, inside_range
+from .paper import Paper
+from .rulings import Ruling, directions_2d, directions_3d, ruling_angles
+
+__all__ = ["FoldModel"]
+
+
+@dataclass(frozen=True, eq=False)
+class FoldModel:
+    """One sheet folded along one curved crease.
+
+    Examples
+    --------
+    >>> import curvedfold as cf
+    >>> crease = cf.Crease.from_2d(k2d=[0.01, 0.01], alpha=[0.4, 0.4], tau=[0.0, 0.0],
+    ...                            length=150.0, samples=40, start=(25.0, 150.0))
+    >>> model = cf.FoldModel(cf.Paper.rectangle(200.0, 200.0), (crease,))
+    >>> model.report().crossings
+    0
+    """
+
+    paper: Paper
+    creases: tuple[Crease, ...]
+    name: str = "model"
+    tolerance: Tolerance = field(default_factory=Tolerance)
+    #: ruling angles (left, right), scalars or (..., N), used where the sheet is flat
+    flat_beta: tuple = (np.pi / 2, np.pi / 2)
+
+    def __post_init__(self) -> None:
+        if len(self.creases) != 1:
+            raise GeometryError(
+                f"expected exactly one crease, got {len(self.creases)}; several creases on"
+                " one sheet are not supported yet", field="crease")
+
+    @property
+    def crease(self) -> Crease:
+        """The (primary) crease."""
+        return self.creases[0]
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return self.crease.batch_shape
+
+    def __getitem__(self, index) -> "FoldModel":
+        return replace(self, creases=tuple(c[index] for c in self.creases))
+
+    def replace(self, **changes) -> "FoldModel":
+        return replace(self, **changes)
+
+    @cached_property
+    def rulings(self) -> tuple[Ruling, Ruling]:
+        """Left and right rulings, clipped to the paper outline."""
+        c = self.crease
+        beta_l, beta_r = ruling_angles(c.k, c.tau, c.alpha, c.dalpha)
+        if np.any(c.flat):  # flat sheet: any ruling works (DESIGN.md); take the given ones
+            flat = c.flat[..., None]
+            beta_l = np.where(flat, self.flat_beta[0], beta_l)
+            beta_r = np.where(flat, self.flat_beta[1], beta_r)
+        mirror = np.array([1.0, 1.0, -1.0]) if c.assignment == "valley" else np.ones(3)
+        t, n, b = (np.asarray(v) * mirror for v in (c.T, c.N, c.B))  # back to the mountain frame
+        inside = self.paper.contains(c.X2d)
+        out = []
+        for side, beta in (("left", beta_l), ("right", beta_r)):
+            d2 = directions_2d(beta, c.T2d, c.N2d, side)
+            d3 = directions_3d(beta, c.alpha, t, n, b, side) * mirror
+            length, param = self.paper.cast(c.X2d, d2)
+            length = np.where(inside, length, 0.0)
+            param = np.where(inside, param, 0.0)
+            out.append(Ruling(side, beta, c.X2d, c.X, d2, d3, length, inside, param))
+        return out[0], out[1]
+
+    def _require_single(self, what: str) -> None:
+        if self.batch_shape:
+            raise GeometryError(
+                f"{what} needs one model, got a batch of shape {self.batch_shape}; use model[i]")
+
+    def mesh(self) -> Mesh:
+        """The mesh of the crease pattern and the folded state (DESIGN.md, Mesh)."""
+        self._require_single("mesh()")
+        return self._mesh
+
+    @cached_property
+    def _mesh(self) -> Mesh:
+        left, right = self.rulings
+        return build_mesh(self.crease, left, right, self.paper, crease_id=0)
+
+    @cached_property
+    def crossings(self) -> np.ndarray:
+        """Crossing ruling pairs ``(side, i, j)`` with side 0 = left, 1 = right, (M, 3)."""
+        self._require_single("crossings")
+        left, right = self.rulings
+        a, b = inside_range(left.inside)
+        parts = []
+        for s, r in enumerate((left, right)):
+            pairs = r.crossings
+            parts.append(np.c_[np.full(len(pairs), s), pairs])
+        return np.concatenate(parts).astype(np.int64)
+
+    def report(self, *, tolerance: Tolerance | None = None) -> DevelopabilityReport:
+        """Developability figures and verdict (against the model's tolerance by default)."""
+        self._require_single("report()")
+        a, b = inside_range(self.rulings[0].inside)
+        return DevelopabilityReport.from_mesh(
+            self._mesh, name=self.name, samples=self.crease.samples,
+            crossings=len(self.crossings), alpha=self.crease.alpha[a : b + 1],
+            tolerance=tolerance or self.tolerance)

@@ -1,0 +1,286 @@
+"""Spec files, version 1 (DESIGN.md): TOML or JSON with the same structure.
+
+Every error is a :class:`~curvedfold.errors.SpecError` whose message is one
+line naming the file, the field path (``crease[0].alpha_deg[2]``), what was
+expected and what came; an unknown key is named with the closest valid one.
+Angles are degrees in specs and radians in the Python API.
+
+The schema is small and declared below as plain tables of field checkers,
+which keeps the messages exact and the import cheap.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .crease import Crease
+from .developability import Tolerance
+from .errors import GeometryError, SpecError
+from .paper import Paper
+
+__all__ = ["Spec", "load_spec", "read_spec", "spec_from_dict", "SPEC_VERSION"]
+
+SPEC_VERSION = 1
+
+
+class _Invalid(Exception):
+    def __init__(self, path: str, message: str) -> None:
+        self.path, self.message = path, message
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, (int, float)):
+        return f"the number {value!r}"
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if isinstance(value, list):
+        return f"a list of {len(value)} items"
+    if isinstance(value, dict):
+        return "a table"
+    return type(value).__name__
+
+
+def _number(path, v, *, positive=False, minimum=None):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise _Invalid(path, f"expected a finite number, got {_describe(v)}")
+    if positive and not v > 0:
+        raise _Invalid(path, f"expected a number > 0, got {v!r}")
+    if minimum is not None and v < minimum:
+        raise _Invalid(path, f"expected a number >= {minimum}, got {v!r}")
+    return float(v)
+
+
+def _integer(path, v, *, minimum=None):
+    if isinstance(v, bool) or not isinstance(v, int):
+        if isinstance(v, float) and v.is_integer():
+            v = int(v)
+        else:
+            raise _Invalid(path, f"expected a whole number, got {_describe(v)}")
+    if minimum is not None and v < minimum:
+        raise _Invalid(path, f"expected a whole number >= {minimum}, got {v}")
+    return v
+
+
+def _string(path, v):
+    if not isinstance(v, str) or not v:
+        raise _Invalid(path, f"expected a non-empty string, got {_describe(v)}")
+    return v
+
+
+def _choice(*options):
+    def check(path, v):
+        if v not in options:
+            raise _Invalid(path, f"expected one of {', '.join(repr(o) for o in options)}, got {_describe(v)}")
+        return v
+    return check
+
+
+def _numbers(path, v, *, min_len=2):
+    if not isinstance(v, list):
+        raise _Invalid(path, f"expected a list of at least {min_len} numbers, got {_describe(v)}")
+    if len(v) < min_len:
+        raise _Invalid(path, f"expected at least {min_len} control values, got {len(v)}")
+    return [_number(f"{path}[{i}]", x) for i, x in enumerate(v)]
+
+
+def _point(path, v):
+    if not isinstance(v, list) or len(v) != 2:
+        raise _Invalid(path, f"expected a point [x, y], got {_describe(v)}")
+    return [_number(f"{path}[{i}]", x) for i, x in enumerate(v)]
+
+
+def _points(path, v):
+    if not isinstance(v, list) or len(v) < 3:
+        raise _Invalid(path, f"expected a list of at least 3 points [x, y], got {_describe(v)}")
+    return [_point(f"{path}[{i}]", p) for i, p in enumerate(v)]
+
+
+def _positive(path, v):
+    return _number(path, v, positive=True)
+
+
+_CREASE_COMMON: dict[str, Callable] = {
+    "mode": _choice("2d", "3d", "curves", "rulings"),
+    "samples": lambda p, v: _integer(p, v, minimum=3),
+    "length": _positive,
+    "start": _point,
+    "heading_deg": _number,
+    "assignment": _choice("mountain", "valley"),
+}
+_CREASE_MODE: dict[str, dict[str, Callable]] = {
+    "2d": {"k2d": _numbers, "alpha_deg": _numbers, "tau": _numbers},
+    "3d": {"k": _numbers, "tau": _numbers, "alpha_deg": _numbers},
+    "curves": {"k2d": _numbers, "k": _numbers, "tau": _numbers},
+    "rulings": {"k2d": _numbers, "beta_left_deg": _numbers, "beta_right_deg": _numbers,
+                "alpha_deg": _number},
+}
+_PAPER = {"width": _positive, "height": _positive, "polygon": _points}
+_TOLERANCE = {
+    "angle_rad": _positive,
+    "flatness_mm": _positive,
+    "isometry_mm": _positive,
+    "crossings": lambda p, v: _integer(p, v, minimum=0),
+}
+_TOP = {"version": None, "name": _string, "paper": None, "crease": None, "tolerance": None}
+
+
+def _table(path: str, value: Any, fields: dict, *, required: tuple[str, ...] = ()) -> dict:
+    if not isinstance(value, dict):
+        raise _Invalid(path, f"expected a table, got {_describe(value)}")
+    for key in value:
+        if key not in fields:
+            close = difflib.get_close_matches(key, list(fields), n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(fields)}"
+            raise _Invalid(f"{path}.{key}" if path else key, f"unknown key {key!r}{hint}")
+    for key in required:
+        if key not in value:
+            raise _Invalid(f"{path}.{key}" if path else key, "missing required field")
+    out = {}
+    for key, check in fields.items():
+        if key in value and check is not None:
+            out[key] = check(f"{path}.{key}" if path else key, value[key])
+    return out
+
+
+def _crease_fields(path: str, raw: Any) -> dict:
+    if not isinstance(raw, dict):
+        raise _Invalid(path, f"expected a table, got {_describe(raw)}")
+    mode = _CREASE_COMMON["mode"](f"{path}.mode", raw.get("mode", "2d"))
+    fields = {**_CREASE_COMMON, **_CREASE_MODE[mode]}
+    return _table(path, raw, fields, required=("length", *_CREASE_MODE[mode]))
+
+
+_GEOMETRY_FIELD = {  # GeometryError.field -> spec field name
+    "alpha": "alpha_deg", "alpha_mid": "alpha_deg", "beta_left": "beta_left_deg",
+    "beta_right": "beta_right_deg", "heading": "heading_deg",
+}
+
+
+def _build_crease(path: str, f: dict) -> Crease:
+    mode = f.get("mode", "2d")
+    common = dict(
+        length=f["length"], samples=f.get("samples", 100), start=f.get("start", [0.0, 0.0]),
+        heading=math.radians(f.get("heading_deg", 0.0)), assignment=f.get("assignment", "mountain"),
+    )
+    rad = np.radians
+    try:
+        if mode == "2d":
+            return Crease.from_2d(k2d=f["k2d"], alpha=rad(f["alpha_deg"]), tau=f["tau"], **common)
+        if mode == "3d":
+            return Crease.from_3d(k=f["k"], tau=f["tau"], alpha=rad(f["alpha_deg"]), **common)
+        if mode == "curves":
+            return Crease.from_curves(k2d=f["k2d"], k=f["k"], tau=f["tau"], **common)
+        return Crease.from_ruling_angles(
+            k2d=f["k2d"], beta_left=rad(f["beta_left_deg"]), beta_right=rad(f["beta_right_deg"]),
+            alpha_mid=rad(f["alpha_deg"]), **common)
+    except GeometryError as err:
+        name = _GEOMETRY_FIELD.get(err.field, err.field)
+        raise _Invalid(f"{path}.{name}" if name else path, err.detail) from err
+
+
+@dataclass(frozen=True, eq=False)
+class Spec:
+    """A parsed, checked spec: name, paper, creases and tolerances."""
+
+    name: str
+    paper: Paper
+    creases: tuple[Crease, ...]
+    tolerance: Tolerance
+    source: str = "<spec>"
+
+    def model(self):
+        """The :class:`~curvedfold.model.FoldModel` this spec describes."""
+        from .model import FoldModel
+
+        return FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance)
+
+
+def spec_from_dict(data: Any, *, source: str = "<spec>") -> Spec:
+    """Check a spec mapping (as parsed from TOML or JSON) and build its objects."""
+    try:
+        return _spec(data, source)
+    except _Invalid as err:
+        raise SpecError(err.message, source=source, path=err.path) from None
+
+
+def _spec(data: Any, source: str) -> Spec:
+    top = _table("", data, _TOP, required=("version", "paper", "crease"))
+    version = data["version"]
+    if version != SPEC_VERSION or isinstance(version, bool):
+        raise _Invalid("version", f"expected {SPEC_VERSION}, got {_describe(version)}")
+    name = top.get("name") or (Path(source).name.split(".")[0] if source != "<spec>" else "model")
+    paper_f = _table("paper", data["paper"], _PAPER)
+    if "polygon" in paper_f:
+        if "width" in paper_f or "height" in paper_f:
+            raise _Invalid("paper", "expected either width and height or polygon, got both")
+        try:
+            paper = Paper.polygon(paper_f["polygon"])
+        except GeometryError as err:
+            raise _Invalid("paper.polygon", err.detail) from err
+    else:
+        for key in ("width", "height"):
+            if key not in paper_f:
+                raise _Invalid(f"paper.{key}", "missing required field (or give paper.polygon)")
+        paper = Paper.rectangle(paper_f["width"], paper_f["height"])
+    raw_creases = data["crease"]
+    if not isinstance(raw_creases, list) or not raw_creases:
+        raise _Invalid("crease", f"expected a list of crease tables ([[crease]]), got {_describe(raw_creases)}")
+    if len(raw_creases) > 1:
+        raise _Invalid("crease[1]", "several creases on one sheet are not supported yet; expected 1 crease")
+    creases = tuple(_build_crease(f"crease[{i}]", _crease_fields(f"crease[{i}]", c))
+                    for i, c in enumerate(raw_creases))
+    for i, c in enumerate(creases):
+        inside = paper.contains(c.X2d)
+        if inside.sum() < 2:
+            raise _Invalid(f"crease[{i}]", "the crease never enters the paper (fewer than 2 of"
+                           f" its {c.samples} samples lie on the sheet)")
+        if np.any(np.diff(np.flatnonzero(inside)) > 1):
+            raise _Invalid(f"crease[{i}]", "the crease leaves the paper and enters it again;"
+                           " only one stretch of a crease may lie on the sheet")
+    tol = Tolerance(**_table("tolerance", data.get("tolerance", {}), _TOLERANCE))
+    return Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source)
+
+
+def read_spec(path: str | Path) -> Spec:
+    """Read and check a ``.toml`` or ``.json`` spec file."""
+    path = Path(path)
+    source = str(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise SpecError(f"cannot read the file ({err.strerror or err})", source=source) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise SpecError(f"expected UTF-8 text, got a byte {raw[err.start]:#04x} at offset {err.start}",
+                        source=source) from None
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".json":
+            data = json.loads(text)
+        elif suffix == ".toml":
+            data = tomllib.loads(text)
+        else:
+            raise SpecError(f"expected a .toml or .json file, got {suffix or 'no extension'!r}",
+                            source=source)
+    except json.JSONDecodeError as err:
+        raise SpecError(f"invalid JSON: {err.msg} (line {err.lineno}, column {err.colno})",
+                        source=source) from None
+    except tomllib.TOMLDecodeError as err:
+        raise SpecError(f"invalid TOML: {err}", source=source) from None
+    return spec_from_dict(data, source=source)
+
+
+def load_spec(path: str | Path):
+    """The :class:`~curvedfold.model.FoldModel` of a spec file (see :func:`read_spec`)."""
+    return read_spec(path).model()
