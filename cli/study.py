@@ -32,7 +32,7 @@ def study(model, samples: list[int]):
 
 
 def orders(samples, values):
-    """Observed convergence orders between consecutive resolutions."""
+    """Observed convergence orders ``log(e0 / e1) / log(h0 / h1)`` between resolutions."""
     out = []
     for (n0, v0), (n1, v1) in zip(zip(samples, values), zip(samples[1:], values[1:])):
         ok = v0 > 0 and v1 > 0 and n1 != n0
@@ -40,24 +40,29 @@ def orders(samples, values):
     return out
 
 
+def _order_row(samples, values) -> str:
+    cells = [""] + [f"{o:.2f}" for o in orders(samples, values)]
+    return "order".ljust(16) + "".join(f"{c:>12}" for c in cells)
+
+
 def table(samples, reports) -> str:
+    """The study as text: average and maximum per resolution, with observed orders."""
     rows = [
-        ("Angle-sum error (6.19) [rad]", "angle_sum_avg", "angle_sum_max", "{:.2e}"),
-        ("Flatness of quads (6.20) [mm]", "flatness_avg", "flatness_max", "{:.6f}"),
+        ("Angle-sum error (6.19) [rad]", "angle_sum_avg", "angle_sum_max"),
+        ("Flatness of quads (6.20) [mm]", "flatness_avg", "flatness_max"),
     ]
     head = "resolution".ljust(16) + "".join(f"{n:>12d}" for n in samples)
     lines = []
-    for title, avg, mx, fmt in rows:
+    for title, avg, mx in rows:
         lines += [title, head]
         for label, key in (("average", avg), ("maximum", mx)):
             vals = [getattr(r, key) for r in reports]
-            lines.append(label.ljust(16) + "".join(f"{fmt.format(v):>12}" for v in vals))
-        lines.append("")
+            lines.append(label.ljust(16) + "".join(f"{v:>12.2e}" for v in vals))
+        lines += [_order_row(samples, [getattr(r, mx) for r in reports]), ""]
     iso = [r.isometry_max for r in reports]
     lines += ["Isometry to the 2D pattern (edges and diagonals) [mm]", head,
               "maximum".ljust(16) + "".join(f"{v:>12.2e}" for v in iso),
-              "order".ljust(16) + "".join(f"{'':>12}" if i == 0 else f"{o:>12.2f}"
-                                          for i, o in enumerate([0.0] + orders(samples, iso))),
+              _order_row(samples, iso),
               "", "Ruling crossings", head,
               "count".ljust(16) + "".join(f"{r.crossings:>12d}" for r in reports)]
     return "\n".join(lines)

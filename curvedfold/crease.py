@@ -194,6 +194,10 @@ class Crease:
         """Arc length between samples, ``L / (N - 1)``, shape (...)."""
         return np.broadcast_to(self.length / (self.samples - 1), self.batch_shape)
 
+    @property
+    def _h(self) -> np.ndarray:
+        return self.length / (self.samples - 1)
+
     @cached_property
     def s(self) -> np.ndarray:
         """Arc length of the samples, (..., N)."""
@@ -206,7 +210,7 @@ class Crease:
         values = ctrl @ w
         if nu:
             values = values / np.asarray(self.length)[..., None] ** nu
-        return np.broadcast_to(values, self.batch_shape + values.shape[-1:])
+        return values
 
     def _params(self, at: str) -> dict[str, np.ndarray]:
         """k2d, k, tau, alpha (and alpha' at the samples) at ``at`` points."""
@@ -296,7 +300,7 @@ class Crease:
     def _check(self) -> None:
         p = self.params
         alpha_field = "alpha" if self.mode in ("2d", "3d") else "k" if self.mode == "curves" else "alpha_mid"
-        folded = ~self.flat[..., None]
+        folded = np.broadcast_to(~self.flat[..., None], p["alpha"].shape)
         if np.any(self.flat[..., None] & (p["tau"] != 0.0)):
             raise GeometryError("a flat sheet (alpha = 0 everywhere) must have tau = 0", field="tau")
         bad = ~((p["alpha"] > 0) & (p["alpha"] < np.pi / 2)) & folded
@@ -308,7 +312,9 @@ class Crease:
                 field=alpha_field,
             )
         ksin = p["k"] * np.sin(p["alpha"])
-        bad = (np.abs(ksin) <= _EPS_KSIN) & folded
+        bad = (np.abs(ksin) <= _EPS_KSIN) & folded  # a new array
+        flips = (np.sign(ksin[..., 1:]) != np.sign(ksin[..., :-1])) & folded[..., 1:]
+        bad[..., 1:] |= flips  # k changes sign between two samples: an inflection
         if np.any(bad):
             raise GeometryError(
                 "k sin(alpha) = 0: rulings (2.8, 2.9) are undefined at s = "
@@ -349,7 +355,7 @@ class Crease:
     @cached_property
     def _curve2d(self):
         g = self._gauss
-        frames, chords = integrate_frenet(g["k2d"], np.zeros_like(g["k2d"]), self.step)
+        frames, chords = integrate_frenet(g["k2d"], np.zeros_like(g["k2d"]), self._h)
         c, s = np.cos(self.heading), np.sin(self.heading)
         z = np.zeros_like(c)
         f0 = np.stack([np.stack([c, s, z], -1), np.stack([s, -c, z], -1),
@@ -378,7 +384,7 @@ class Crease:
     @cached_property
     def _curve3d(self):
         g = self._gauss
-        frames, chords = integrate_frenet(g["k"], g["tau"], self.step)
+        frames, chords = integrate_frenet(g["k"], g["tau"], self._h)
         m = self.middle
         t2, n2 = self.T2d[..., m, :], self.N2d[..., m, :]
         z = np.zeros(t2.shape[:-1] + (1,))

@@ -21,9 +21,12 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .geometry import cross
 from .mesh import Mesh
+from .strips import Strips
 
 __all__ = [
+    "strip_figures",
     "Tolerance",
     "DevelopabilityReport",
     "angle_sum_errors",
@@ -116,6 +119,126 @@ def overlap_area(mesh: Mesh, side: str) -> float:
     return float(max(total - shapely.union_all(polys).area, 0.0))
 
 
+def _gather(v: np.ndarray, slots: np.ndarray) -> np.ndarray:
+    """``v[..., slots, :]`` for a slot array of any shape."""
+    return np.take(v, slots, axis=-2)
+
+
+def _dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    return sum(u[..., i] * w[..., i] for i in range(u.shape[-1]))
+
+
+def _length(u: np.ndarray) -> np.ndarray:
+    return np.sqrt(_dot(u, u))
+
+
+def _angle(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    return np.arctan2(_length(cross(u, w)), _dot(u, w))
+
+
+_PAIRS = np.array([(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
+
+
+def strip_figures(st: Strips) -> dict[str, np.ndarray]:
+    """Developability figures of every member of ``st``, each an array of the batch shape.
+
+    The same quantities as :func:`angle_sum_errors`, :func:`face_flatness` and
+    :func:`face_isometry` on :meth:`Strips.mesh`, computed on the fixed slots
+    for all members at once.
+    """
+    shape = st.batch_shape
+    n1 = st.samples + 1
+    v2, v3 = st.x2d, st.x3d
+    fs = st.face_slots                                    # (2, N+1, 4)
+    q2, q3 = _gather(v2, fs), _gather(v3, fs)             # (..., 2, N+1, 4, d)
+    active = np.broadcast_to(st.face_active[..., None, :], shape + (2, n1))
+    f = np.arange(n1)
+    between = active & (f > st.a[..., None, None]) & (f < st.b[..., None, None] + 1)
+
+    # isometry over the quads' six distances
+    err = [np.abs(_length(q3[..., i, :] - q3[..., j, :]) - _length(q2[..., i, :] - q2[..., j, :]))
+           for i, j in _PAIRS]
+    face_iso = np.where(active, np.maximum.reduce(err), 0.0)
+
+    # flatness: distance from the plane through the crease edge and one spoke end
+    start = f == st.a[..., None, None]
+    p0 = np.where((np.arange(2) == 0)[:, None, None], q3[..., 0, :], q3[..., 1, :])
+    p1 = np.where((np.arange(2) == 0)[:, None, None], q3[..., 1, :], q3[..., 0, :])
+    qa = np.where((np.arange(2) == 0)[:, None, None], q3[..., 3, :], q3[..., 2, :])
+    qb = np.where((np.arange(2) == 0)[:, None, None], q3[..., 2, :], q3[..., 3, :])
+    third = np.where(start[..., None], qb, qa)
+    normal = cross(p1 - p0, third - p0)
+    norm = _length(normal)[..., None]
+    normal = normal / np.where(norm > 0, norm, 1.0)
+    dist = np.maximum.reduce([np.abs(_dot(q3[..., i, :] - p0, normal)) for i in range(4)])
+    face_flat = np.where(active, dist, 0.0)
+
+    # corners: isometry to their face's vertices and to each other, distance from its plane
+    n_c = st.corner_side.shape[-1]
+    if n_c:
+        used = st.corner_side >= 0
+        side = np.clip(st.corner_side, 0, 1)
+        c3 = v3[..., 3 * st.n_path:, :]
+        c2 = v2[..., 3 * st.n_path:, :]
+        idx = (side * n1 + st.corner_face)                 # face id, (..., C)
+        cq3 = np.take_along_axis(q3.reshape(shape + (2 * n1, 4, 3)), idx[..., None, None], -3)
+        cq2 = np.take_along_axis(q2.reshape(shape + (2 * n1, 4, 2)), idx[..., None, None], -3)
+        e_face = np.abs(np.linalg.norm(c3[..., None, :] - cq3, axis=-1)
+                        - np.linalg.norm(c2[..., None, :] - cq2, axis=-1)).max(-1)
+        same = (idx[..., :, None] == idx[..., None, :]) & used[..., :, None] & used[..., None, :]
+        e_cc = np.abs(np.linalg.norm(c3[..., :, None, :] - c3[..., None, :, :], axis=-1)
+                      - np.linalg.norm(c2[..., :, None, :] - c2[..., None, :, :], axis=-1))
+        e_corner = np.where(used, np.maximum(e_face, np.where(same, e_cc, 0.0).max(-1)), 0.0)
+        cp0 = np.take_along_axis(p0.reshape(shape + (2 * n1, 3)), idx[..., None], -2)
+        cn = np.take_along_axis(normal.reshape(shape + (2 * n1, 3)), idx[..., None], -2)
+        c_flat = np.where(used, np.abs(np.einsum("...i,...i->...", c3 - cp0, cn)), 0.0)
+        lead = np.arange(int(np.prod(shape, dtype=int))).reshape(shape + (1,)) * (2 * n1)
+        flat_iso = face_iso.reshape(-1).copy()
+        flat_fl = face_flat.reshape(-1).copy()
+        np.maximum.at(flat_iso, (lead + idx).reshape(-1), e_corner.reshape(-1))
+        np.maximum.at(flat_fl, (lead + idx).reshape(-1), c_flat.reshape(-1))
+        face_iso = flat_iso.reshape(face_iso.shape)
+        face_flat = flat_fl.reshape(face_flat.shape)
+
+    # angle sums at the crease vertices on the paper (path slots a+1 .. b+1)
+    P = v3[..., : st.n_path, :]
+    lo, hi = [], []
+    for q in (st.left, st.right):
+        Q = _gather(v3, q(np.arange(st.n_path)))
+        lo.append(_angle(P[..., 1:, :] - P[..., :-1, :], Q[..., :-1, :] - P[..., :-1, :]))
+        hi.append(_angle(P[..., :-1, :] - P[..., 1:, :], Q[..., 1:, :] - P[..., 1:, :]))
+    # at path slot p: faces p (angle at its P_p) and p - 1 (angle at its P_p)
+    total = sum(lo_[..., 1:] + hi_[..., :-1] for lo_, hi_ in zip(lo, hi))  # slots 1 .. N
+    p = np.arange(1, st.n_path - 1)
+    interior = (p >= st.a[..., None] + 1) & (p <= st.b[..., None] + 1)
+    ang = np.where(interior, np.abs(2.0 * np.pi - total), 0.0)
+
+    def mean_max(values, mask):
+        count = mask.sum(axis=tuple(range(len(shape), mask.ndim)))
+        axes = tuple(range(len(shape), values.ndim))
+        vals = np.where(mask, values, 0.0)
+        return vals.sum(axis=axes) / np.maximum(count, 1), vals.max(axis=axes, initial=0.0)
+
+    sides = np.arange(2)
+    ang_avg, ang_max = mean_max(ang, interior)
+    fl_avg, _ = mean_max(face_flat, between)
+    left_avg, left_max = mean_max(face_flat, between & (sides == 0)[:, None])
+    right_avg, right_max = mean_max(face_flat, between & (sides == 1)[:, None])
+    k = np.arange(st.samples)
+    on = (k >= st.a[..., None]) & (k <= st.b[..., None])
+    return {
+        "angle_sum_avg": ang_avg, "angle_sum_max": ang_max,
+        "flatness_avg": fl_avg, "flatness_max": face_flat.max(axis=(-2, -1)),
+        "flatness_left_avg": left_avg, "flatness_left_max": left_max,
+        "flatness_right_avg": right_avg, "flatness_right_max": right_max,
+        "isometry_max": face_iso.max(axis=(-2, -1)),
+        "crossings": st.crossings,
+        "rulings_across_crease": st.stray,
+        "alpha_min_deg": np.degrees(np.where(on, st.alpha, np.inf).min(-1)),
+        "alpha_max_deg": np.degrees(np.where(on, st.alpha, -np.inf).max(-1)),
+    }
+
+
 def _stats(values: np.ndarray) -> tuple[float, float]:
     if values.size == 0:
         return 0.0, 0.0
@@ -139,6 +262,7 @@ class DevelopabilityReport:
     flatness_right_max: float
     isometry_max: float
     crossings: int
+    rulings_across_crease: int
     crossing_area: float
     alpha_min_deg: float
     alpha_max_deg: float
@@ -147,35 +271,15 @@ class DevelopabilityReport:
     tolerance: Tolerance = field(default_factory=Tolerance)
 
     @classmethod
-    def from_mesh(cls, mesh: Mesh, *, name: str, samples: int, crossings: int,
-                  alpha: np.ndarray, tolerance: Tolerance) -> "DevelopabilityReport":
-        ang = angle_sum_errors(mesh)
-        flat = face_flatness(mesh)
-        sel = mesh.face_between_rulings
-        left, right = sel & (mesh.face_side == "L"), sel & (mesh.face_side == "R")
-        area = 0.0
-        if crossings:
-            area = overlap_area(mesh, "L") + overlap_area(mesh, "R")
-        return cls(
-            name=name,
-            samples=samples,
-            angle_sum_avg=_stats(ang)[0],
-            angle_sum_max=_stats(ang)[1],
-            flatness_avg=_stats(flat[sel])[0],
-            flatness_max=float(flat.max()) if flat.size else 0.0,
-            flatness_left_avg=_stats(flat[left])[0],
-            flatness_left_max=_stats(flat[left])[1],
-            flatness_right_avg=_stats(flat[right])[0],
-            flatness_right_max=_stats(flat[right])[1],
-            isometry_max=float(face_isometry(mesh).max()),
-            crossings=int(crossings),
-            crossing_area=area,
-            alpha_min_deg=float(np.degrees(np.min(alpha))),
-            alpha_max_deg=float(np.degrees(np.max(alpha))),
-            faces=mesh.n_faces,
-            vertices=len(mesh.vertices_2d),
-            tolerance=tolerance,
-        )
+    def from_figures(cls, figures: dict, index=(), *, name: str, samples: int, faces: int,
+                     vertices: int, crossing_area: float, tolerance: Tolerance):
+        """The report of member ``index`` of :func:`strip_figures`' arrays."""
+        get = {k: v[index] for k, v in figures.items()}
+        return cls(name=name, samples=samples, crossing_area=crossing_area, faces=faces,
+                   vertices=vertices, tolerance=tolerance,
+                   crossings=int(get.pop("crossings")),
+                   rulings_across_crease=int(get.pop("rulings_across_crease")),
+                   **{k: float(v) for k, v in get.items()})
 
     @property
     def failures(self) -> list[str]:
@@ -190,6 +294,8 @@ class DevelopabilityReport:
             out.append(f"isometry {self.isometry_max:.3g} mm > {t.isometry_mm:.3g} mm")
         if self.crossings > t.crossings:
             out.append(f"{self.crossings} ruling crossings > {t.crossings} allowed")
+        if self.rulings_across_crease:
+            out.append(f"{self.rulings_across_crease} rulings cross the crease")
         return out
 
     @property
@@ -224,6 +330,8 @@ class DevelopabilityReport:
              verdict(self.isometry_max <= t.isometry_mm)),
             ("ruling crossings", f"{self.crossings}", f"{t.crossings}",
              verdict(self.crossings <= t.crossings)),
+            ("rulings across the crease", f"{self.rulings_across_crease}", "0",
+             verdict(self.rulings_across_crease == 0)),
             ("non-injective area [mm^2]", f"{self.crossing_area:.3e}", "", ""),
             ("alpha min / max [deg]", f"{self.alpha_min_deg:.3f} / {self.alpha_max_deg:.3f}", "", ""),
         ]

@@ -33,6 +33,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 __all__ = [
+    "cross",
     "spline_weights",
     "gauss_nodes",
     "sample_nodes",
@@ -87,47 +88,74 @@ def spline_weights(n_ctrl: int, samples: int, *, at: str = "samples", nu: int = 
     return _weights(int(n_ctrl), at, int(samples), int(nu))
 
 
-def _skew(v: np.ndarray) -> np.ndarray:
-    z = np.zeros_like(v[..., 0])
-    x, y, w = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack(
-        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
-    )
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Cross products of (..., 3) arrays (broadcasting), by components."""
+    u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0], axis=-1)
 
 
 def rodrigues(omega: np.ndarray) -> np.ndarray:
     """Rotation matrices ``exp([omega]x)``, shape (..., 3, 3), for rotation vectors (..., 3).
 
-    .. math:: R = I + \\frac{\\sin\\theta}{\\theta} K + \\frac{1 - \\cos\\theta}{\\theta^2} K^2
+    .. math:: R = I + \\frac{\\sin\\theta}{\\theta} K + \\frac{1 - \\cos\\theta}{\\theta^2} K^2,
+        \\qquad K^2 = \\omega \\omega^T - \\theta^2 I
 
     with series for small ``theta = |omega|``, so ``omega = 0`` gives exactly I.
     """
-    theta2 = np.einsum("...i,...i->...", omega, omega)
-    theta = np.sqrt(theta2)
-    small = theta < 1e-4
-    safe = np.where(small, 1.0, theta)
+    x, y, z = omega[..., 0], omega[..., 1], omega[..., 2]
+    theta2 = x * x + y * y + z * z
+    small = theta2 < 1e-8
+    safe = np.sqrt(np.where(small, 1.0, theta2))
     a = np.where(small, 1.0 - theta2 / 6.0 + theta2**2 / 120.0, np.sin(safe) / safe)
     b = np.where(small, 0.5 - theta2 / 24.0 + theta2**2 / 720.0, (1.0 - np.cos(safe)) / safe**2)
-    k = _skew(omega)
-    eye = np.broadcast_to(np.eye(3), k.shape)
-    return eye + a[..., None, None] * k + b[..., None, None] * (k @ k)
+    c = 1.0 - b * theta2
+    out = np.empty(omega.shape[:-1] + (3, 3))
+    out[..., 0, 0] = c + b * x * x
+    out[..., 1, 1] = c + b * y * y
+    out[..., 2, 2] = c + b * z * z
+    bxy, bxz, byz = b * x * y, b * x * z, b * y * z
+    out[..., 0, 1] = bxy - a * z
+    out[..., 1, 0] = bxy + a * z
+    out[..., 0, 2] = bxz + a * y
+    out[..., 2, 0] = bxz - a * y
+    out[..., 1, 2] = byz - a * x
+    out[..., 2, 1] = byz + a * x
+    return out
 
 
 def prefix_product(steps: np.ndarray) -> np.ndarray:
     """``G_j = E_{j-1} ... E_1 E_0`` for steps ``E (..., M, 3, 3)``; returns (..., M+1, 3, 3).
 
-    A Hillis-Steele scan: log2(M) batched matrix products instead of M
-    sequential ones. ``G_0`` is the identity.
+    A blocked scan: the M steps are cut into about sqrt(M) blocks of about
+    sqrt(M) steps; products inside all blocks advance together, then the
+    block totals are chained and applied, so about 2 sqrt(M) batched matrix
+    products replace M sequential ones. ``G_0`` is the identity.
     """
     shape = steps.shape[:-3]
-    eye = np.broadcast_to(np.eye(3), shape + (1, 3, 3))
-    g = np.concatenate([eye, steps], axis=-3)
-    d = 1
-    n = g.shape[-3]
-    while d < n:
-        g = np.concatenate([g[..., :d, :, :], g[..., d:, :, :] @ g[..., :-d, :, :]], axis=-3)
-        d *= 2
-    return g
+    m = steps.shape[-3]
+    if m == 0:
+        return np.array(np.broadcast_to(np.eye(3), shape + (1, 3, 3)))
+    k = max(1, int(np.ceil(np.sqrt(m))))
+    nb = -(-m // k)
+    pad = nb * k - m
+    if pad:
+        steps = np.concatenate([steps, np.broadcast_to(np.eye(3), shape + (pad, 3, 3))], axis=-3)
+    blocks = steps.reshape(shape + (nb, k, 3, 3))
+    local = np.empty_like(blocks)
+    acc = blocks[..., 0, :, :]
+    local[..., 0, :, :] = acc
+    for j in range(1, k):
+        acc = blocks[..., j, :, :] @ acc
+        local[..., j, :, :] = acc
+    carry = np.empty(shape + (nb, 3, 3))
+    carry[..., 0, :, :] = np.eye(3)
+    for j in range(1, nb):
+        carry[..., j, :, :] = local[..., j - 1, k - 1, :, :] @ carry[..., j - 1, :, :]
+    out = np.empty(shape + (nb * k + 1, 3, 3))
+    out[..., 0, :, :] = np.eye(3)
+    np.matmul(local, carry[..., :, None, :, :], out=out[..., 1:, :, :].reshape(shape + (nb, k, 3, 3)))
+    return out[..., : m + 1, :, :]
 
 
 def integrate_frenet(
@@ -149,14 +177,17 @@ def integrate_frenet(
     chords : (..., N-1, 3)
         ``X_{i+1} - X_i`` in the same coordinates.
     """
+    k_gauss, tau_gauss = np.broadcast_arrays(k_gauss, tau_gauss)
     h = np.asarray(step, dtype=float)[..., None]
-    shape = k_gauss.shape[:-1]
+    shape = np.broadcast_shapes(k_gauss.shape[:-1], h.shape[:-1])
+    k_gauss = np.broadcast_to(k_gauss, shape + k_gauss.shape[-1:])
+    tau_gauss = np.broadcast_to(tau_gauss, shape + tau_gauss.shape[-1:])
     k = k_gauss.reshape(shape + (-1, 2))
     t = tau_gauss.reshape(shape + (-1, 2))
     w = np.stack([-t, np.zeros_like(t), -k], axis=-1)  # (..., 2(N-1), 2, 3)
     w1, w2 = w[..., 0, :], w[..., 1, :]
     hs = (h / 2.0)[..., None]
-    omega = hs / 2.0 * (w1 + w2) + (np.sqrt(3.0) / 12.0) * hs**2 * np.cross(w2, w1)
+    omega = hs / 2.0 * (w1 + w2) + (np.sqrt(3.0) / 12.0) * hs**2 * cross(w2, w1)
     fine = prefix_product(rodrigues(omega))  # (..., 2N-1, 3, 3)
     tangent = fine[..., :, 0, :]
     chords = h[..., None] / 6.0 * (tangent[..., 0:-1:2, :] + 4.0 * tangent[..., 1::2, :] + tangent[..., 2::2, :])

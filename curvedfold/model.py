@@ -14,11 +14,12 @@ from functools import cached_property
 import numpy as np
 
 from .crease import Crease
-from .developability import DevelopabilityReport, Tolerance
+from .developability import DevelopabilityReport, Tolerance, overlap_area, strip_figures
 from .errors import GeometryError
-from .mesh import Mesh, build_mesh, inside_range
+from .mesh import Mesh
 from .paper import Paper
 from .rulings import Ruling, directions_2d, directions_3d, ruling_angles
+from .strips import Strips, build_strips
 
 __all__ = ["FoldModel"]
 
@@ -30,8 +31,8 @@ class FoldModel:
     Examples
     --------
     >>> import curvedfold as cf
-    >>> crease = cf.Crease.from_2d(k2d=[0.01, 0.01], alpha=[0.4, 0.4], tau=[0.0, 0.0],
-    ...                            length=150.0, samples=40, start=(25.0, 150.0))
+    >>> crease = cf.Crease.from_2d(k2d=[0.004, 0.004], alpha=[0.4, 0.4], tau=[0.0, 0.0],
+    ...                            length=150.0, samples=40, start=(25.0, 120.0))
     >>> model = cf.FoldModel(cf.Paper.rectangle(200.0, 200.0), (crease,))
     >>> model.report().crossings
     0
@@ -90,35 +91,56 @@ class FoldModel:
     def _require_single(self, what: str) -> None:
         if self.batch_shape:
             raise GeometryError(
-                f"{what} needs one model, got a batch of shape {self.batch_shape}; use model[i]")
+                f"{what} needs one model, got a batch of shape {self.batch_shape}; use model[i]"
+                " (or reports() for the whole batch)")
 
-    def mesh(self) -> Mesh:
-        """The mesh of the crease pattern and the folded state (DESIGN.md, Mesh)."""
-        self._require_single("mesh()")
-        return self._mesh
+    @cached_property
+    def strips(self) -> Strips:
+        """The quad strips of every member as fixed-slot arrays (batched)."""
+        left, right = self.rulings
+        return build_strips(self.crease, left, right, self.paper, crease_id=0)
+
+    def mesh(self, index=()) -> Mesh:
+        """The mesh of the crease pattern and the folded state (DESIGN.md, Mesh).
+
+        For a batched model, ``index`` picks the member.
+        """
+        if index == ():
+            self._require_single("mesh()")
+            return self._mesh
+        return self.strips.mesh(index)
 
     @cached_property
     def _mesh(self) -> Mesh:
-        left, right = self.rulings
-        return build_mesh(self.crease, left, right, self.paper, crease_id=0)
+        return self.strips.mesh(())
 
     @cached_property
     def crossings(self) -> np.ndarray:
-        """Crossing ruling pairs ``(side, i, j)`` with side 0 = left, 1 = right, (M, 3)."""
+        """Crossing ruling pairs ``(side, i, j)`` (side 0 left, 1 right; sample indices), (M, 3)."""
         self._require_single("crossings")
-        left, right = self.rulings
-        a, b = inside_range(left.inside)
-        parts = []
-        for s, r in enumerate((left, right)):
-            pairs = r.crossings
-            parts.append(np.c_[np.full(len(pairs), s), pairs])
-        return np.concatenate(parts).astype(np.int64)
+        side, p, q = np.nonzero(self.strips.crossing)
+        return np.c_[side, p - 1, q - 1].astype(np.int64)
+
+    def reports(self, *, tolerance: Tolerance | None = None) -> list[DevelopabilityReport]:
+        """Reports of every member, flattened in C order (one per model for a single model)."""
+        st = self.strips
+        figures = strip_figures(st)
+        tol = tolerance or self.tolerance
+        out = []
+        for index in np.ndindex(*self.batch_shape):
+            crossings = int(figures["crossings"][index])
+            area = 0.0
+            n_faces = 2 * int(st.b[index] - st.a[index] + 2)
+            n_vertices = 3 * int(st.b[index] - st.a[index] + 1) + 2 + int((st.corner_side[index] >= 0).sum())
+            if crossings:
+                mesh = st.mesh(index)
+                area = overlap_area(mesh, "L") + overlap_area(mesh, "R")
+            out.append(DevelopabilityReport.from_figures(
+                figures, index, name=self.name, samples=self.crease.samples, faces=n_faces,
+                vertices=n_vertices, crossing_area=area, tolerance=tol))
+        return out
 
     def report(self, *, tolerance: Tolerance | None = None) -> DevelopabilityReport:
         """Developability figures and verdict (against the model's tolerance by default)."""
         self._require_single("report()")
-        a, b = inside_range(self.rulings[0].inside)
-        return DevelopabilityReport.from_mesh(
-            self._mesh, name=self.name, samples=self.crease.samples,
-            crossings=len(self.crossings), alpha=self.crease.alpha[a : b + 1],
-            tolerance=tolerance or self.tolerance)
+        return self.reports(tolerance=tolerance)[0]

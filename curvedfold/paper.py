@@ -112,6 +112,7 @@ class Paper:
         outline parameter of the hit point ``(...)``.
         """
         a, e = self.edges
+        t_max = np.asarray(t_max, dtype=float)[..., None]
         o = np.asarray(origins, dtype=float)[..., None, :]
         d = np.asarray(directions, dtype=float)[..., None, :]
         denom = d[..., 0] * e[:, 1] - d[..., 1] * e[:, 0]

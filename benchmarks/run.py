@@ -1,0 +1,106 @@
+"""Benchmarks: median times of the library against the per-vertex loop baseline.
+
+    python benchmarks/run.py            # the full table
+    python benchmarks/run.py --quick    # a smoke run with few repeats
+
+Prints a table of median wall times measured in this run, and the ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import baseline_loop  # noqa: E402
+
+import curvedfold as cf  # noqa: E402
+
+DESIGN = dict(k2d=[0.00625, 0.00714, 0.00667, 0.00625], alpha_deg=[30.0, 32.0, 34.0, 36.0],
+              tau=[0.0, 0.001, 0.0, -0.001], length=260.0, start=(-14.0, 17.0), heading_deg=50.0)
+PAPER = cf.Paper.rectangle(200.0, 200.0)
+
+
+def median_ms(fn, repeats: int) -> float:
+    fn()  # warm caches (spline weights)
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return 1e3 * statistics.median(times)
+
+
+def crease(samples, k2d=None, alpha_deg=None):
+    d = DESIGN
+    return cf.Crease.from_2d(
+        k2d=d["k2d"] if k2d is None else k2d,
+        alpha=np.radians(d["alpha_deg"] if alpha_deg is None else alpha_deg),
+        tau=d["tau"], length=d["length"], samples=samples, start=d["start"],
+        heading=np.radians(d["heading_deg"]))
+
+
+def full_build(samples):
+    model = cf.FoldModel(PAPER, (crease(samples),))
+    model.mesh()
+    return model.report()
+
+
+def baseline(samples):
+    d = DESIGN
+    return baseline_loop.build(d["k2d"], np.radians(d["alpha_deg"]), d["tau"], length=d["length"],
+                               samples=samples, start=d["start"], heading=np.radians(d["heading_deg"]),
+                               width=200.0, height=200.0)
+
+
+def batch_members(n_members: int, samples: int):
+    rng = np.random.default_rng(0)
+    alpha = np.asarray(DESIGN["alpha_deg"]) + rng.uniform(-1.0, 1.0, (n_members, 4))
+    return alpha, samples
+
+
+def batched_reports(alpha, samples):
+    model = cf.FoldModel(PAPER, (crease(samples, alpha_deg=alpha),))
+    return model.reports()
+
+
+def looped_reports(alpha, samples):
+    return [cf.FoldModel(PAPER, (crease(samples, alpha_deg=a),)).report() for a in alpha]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
+    args = ap.parse_args(argv)
+    rep = 3 if args.quick else 31
+    rows = []
+    for n in (20, 100, 1000):
+        lib = median_ms(lambda: full_build(n), rep)
+        base = median_ms(lambda: baseline(n), max(3, rep // 10))
+        rows.append((f"full build (crease+rulings+mesh+report), N={n}", lib, base))
+    alpha, samples = batch_members(100, 100)
+    lib = median_ms(lambda: batched_reports(alpha, samples), max(3, rep // 3))
+    loop = median_ms(lambda: looped_reports(alpha, samples), max(3, rep // 10))
+    rows.append(("100 designs, N=100: reports() via the batch axis (vs one model at a time)", lib, loop))
+
+    # agreement check: the baseline computes the same figures
+    r, b = full_build(100), baseline(100)
+    print(f"curvedfold {cf.__version__}, Python {platform.python_version()}, numpy {np.__version__},"
+          f" {platform.machine()}")
+    print(f"figures at N=100, library vs baseline: isometry {r.isometry_max:.3e} / {b['isometry_max']:.3e} mm,"
+          f" angle-sum max {r.angle_sum_max:.3e} / {b['angle_sum_max']:.3e} rad")
+    width = max(len(r[0]) for r in rows)
+    print(f"{'case'.ljust(width)}  {'library [ms]':>13}  {'baseline [ms]':>13}  {'speed-up':>9}")
+    for name, lib, base in rows:
+        print(f"{name.ljust(width)}  {lib:>13.3f}  {base:>13.3f}  {base / lib:>8.1f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

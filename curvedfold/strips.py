@@ -1,0 +1,382 @@
+"""Strips: the two quad strips of one crease as fixed-slot arrays, batched.
+
+The crease path runs across the sheet from an outline point S to an outline
+point E. S is where the crease enters the paper (a *cut*, 6.1.2: a point on
+the chord between the last sample outside and the first inside) or the end of
+its straight extension along the end tangent (an *extension*, figure 6-4 (b));
+E likewise. The path splits the sheet into a left and a right region, and
+the rulings ("spokes") split each region into faces. Corners of the paper sit
+in the face whose two spokes bracket them along the outline and take their 3D
+position from that face's rigid map (least squares over its four vertices).
+
+Every batch member uses the same *slots*, so the topology arrays are shared
+and everything is vectorised over the leading axes (frames of a motion,
+members of a sweep). With ``N`` samples there are ``N + 2`` path slots: slot
+``p`` holds sample ``p - 1``; S is written into the slot just before the first
+sample inside (``a``) and E into the one just after the last (``b``):
+
+* vertex slots: path ``0 .. N+1``, left ends ``N+2 .. 2N+3``, right ends
+  ``2N+4 .. 3N+5`` (an end slot holding S or E repeats it: a zero-length
+  spoke), then the paper's corners;
+* face slot ``f`` of a side lies between path slots ``f`` and ``f + 1`` and is
+  active for ``a <= f <= b + 1``: left ``[P_f, P_f+1, QL_f+1, QL_f]``, right
+  ``[P_f+1, P_f, QR_f, QR_f+1]`` (counter-clockwise in 2D), the two end faces
+  degenerating to triangles through the repeated S or E.
+
+Ruling crossings are read off the order of the spoke ends along the outline:
+the region of a side is a topological disc bounded by the crease path and its
+arc of the outline, each ruling is a chord of it, and two straight chords
+cross exactly when their end points interleave. So the crossing pairs are
+the inversions of the outline parameter along the crease, plus any ruling
+whose end lies on the other side's arc (it crossed the crease).
+
+:meth:`Strips.mesh` compacts one member into a :class:`~curvedfold.mesh.Mesh`
+for export: unused slots dropped, corners inserted into their faces, edges
+and labels made.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .errors import GeometryError
+from .mesh import Mesh
+
+__all__ = ["Strips", "build_strips", "rigid_fit_batch"]
+
+_EPS = 1e-9
+
+
+def rigid_fit_batch(src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares rigid maps ``dst ~ src @ R^T + t`` (Kabsch, no reflection), batched.
+
+    ``src, dst (..., n, 3)`` with n >= 3 points not all on one line; returns
+    ``R (..., 3, 3)`` and ``t (..., 3)``.
+    """
+    cs, cd = src.mean(-2), dst.mean(-2)
+    h = np.swapaxes(src - cs[..., None, :], -1, -2) @ (dst - cd[..., None, :])
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(np.swapaxes(vt, -1, -2) @ np.swapaxes(u, -1, -2)))
+    d = np.where(d == 0, 1.0, d)
+    diag = np.ones(d.shape + (3,))
+    diag[..., 2] = d
+    r = np.swapaxes(vt, -1, -2) @ (diag[..., :, None] * np.swapaxes(u, -1, -2))
+    return r, cd - np.einsum("...j,...ij->...i", cs, r)
+
+
+def _take(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``a[..., idx, :]`` with an index per batch member, idx (...)."""
+    return np.take_along_axis(a, idx[..., None, None], axis=-2)[..., 0, :]
+
+
+def _put(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
+    np.put_along_axis(a, idx[..., None, None], values[..., None, :], axis=-2)
+
+
+def inside_range(inside: np.ndarray, cid: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """First and last sample ``a, b (...)`` of the one run of samples inside the paper."""
+    n = inside.shape[-1]
+    count = inside.sum(-1)
+    a = np.argmax(inside, axis=-1)
+    b = n - 1 - np.argmax(inside[..., ::-1], axis=-1)
+    field = f"crease[{cid}]"
+    if np.any(count == 0):
+        raise GeometryError("the crease never enters the paper", field=field)
+    if np.any(count != b - a + 1):
+        raise GeometryError("the crease leaves the paper and enters it again; only one stretch"
+                            " of a crease may lie on the sheet", field=field)
+    if np.any(count < 2):
+        raise GeometryError("fewer than 2 crease samples lie on the paper", field=field)
+    return a, b
+
+
+@dataclass(frozen=True, eq=False)
+class Strips:
+    """Fixed-slot quad strips of one crease on a sheet, with leading batch axes.
+
+    Attributes
+    ----------
+    x2d (..., V, 2), x3d (..., V, 3) : vertex slots (see the module docstring)
+    a, b (...) : first and last sample on the paper
+    start_cut, end_cut (...) : bool; the crease is cut at the outline there
+        (False: extended straight to it)
+    spoke_w (..., 2, N+2) : position of each spoke end along its side's arc
+    corner_side (..., C) : 0 left, 1 right, -1 unused (on a spoke end)
+    corner_face (..., C) : face slot holding the corner
+    corner_w (..., C) : position along the side's arc (orders corners in a face)
+    alpha (..., N) : folding angle of the samples, rad
+    crossing (..., 2, N+2, N+2) : bool, spoke p crosses spoke q (p < q)
+    stray (...) : int, rulings that cross the crease path (their end lies on the
+        other side's arc of the outline)
+    """
+
+    samples: int
+    x2d: np.ndarray
+    x3d: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    start_cut: np.ndarray
+    end_cut: np.ndarray
+    spoke_w: np.ndarray
+    corner_side: np.ndarray
+    corner_face: np.ndarray
+    corner_w: np.ndarray
+    alpha: np.ndarray
+    crossing: np.ndarray
+    stray: np.ndarray
+    outline_param: np.ndarray
+    assignment: str = "mountain"
+    crease_id: int = 0
+
+    # -- slot numbering ---------------------------------------------------------------
+    @property
+    def n_path(self) -> int:
+        return self.samples + 2
+
+    def left(self, p):
+        return self.n_path + np.asarray(p)
+
+    def right(self, p):
+        return 2 * self.n_path + np.asarray(p)
+
+    def corner(self, c):
+        return 3 * self.n_path + np.asarray(c)
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return self.a.shape
+
+    @cached_property
+    def face_slots(self) -> np.ndarray:
+        """Vertex slots of the quad faces, (2, N+1, 4): [side, f, corner]."""
+        f = np.arange(self.samples + 1)
+        left = np.stack([f, f + 1, self.left(f + 1), self.left(f)], -1)
+        right = np.stack([f + 1, f, self.right(f), self.right(f + 1)], -1)
+        return np.stack([left, right])
+
+    @cached_property
+    def face_active(self) -> np.ndarray:
+        """(..., N+1): face slot f is part of the mesh (the same on both sides)."""
+        f = np.arange(self.samples + 1)
+        return (f >= self.a[..., None]) & (f <= self.b[..., None] + 1)
+
+    @cached_property
+    def crossings(self) -> np.ndarray:
+        """Number of crossing ruling pairs, (...)."""
+        return self.crossing.sum(axis=(-3, -2, -1))
+
+    # -- one member as a compact Mesh -----------------------------------------------------
+    def mesh(self, index=()) -> Mesh:
+        """The compact :class:`Mesh` of one member (``index`` into the batch axes)."""
+        index = index if isinstance(index, tuple) else (index,)
+        a, b = int(self.a[index]), int(self.b[index])
+        x2d, x3d = self.x2d[index], self.x3d[index]
+        corner_side, corner_face = self.corner_side[index], self.corner_face[index]
+        corner_w = self.corner_w[index]
+        s_slot, e_slot = a, b + 2
+        f = np.arange(a, b + 2)
+        n_f = len(f)
+        ql = np.where(np.arange(a, b + 3) == s_slot, s_slot, self.left(np.arange(a, b + 3)))
+        qr = np.where(np.arange(a, b + 3) == s_slot, s_slot, self.right(np.arange(a, b + 3)))
+        ql[-1] = qr[-1] = e_slot
+        base = np.concatenate([np.c_[f, f + 1, ql[1:], ql[:-1]], np.c_[f + 1, f, qr[:-1], qr[1:]]])
+        n_c = len(corner_side)
+        padded = np.full((2 * n_f, 4 + n_c), -1, dtype=np.int64)
+        padded[:, :3] = base[:, :3]
+        padded[:, -1] = base[:, 3]
+        used_c = np.flatnonzero(corner_side >= 0)
+        row = corner_side[used_c] * n_f + corner_face[used_c] - a
+        for r in np.unique(row):  # corners of one face, in order along the outline
+            cs = used_c[row == r]
+            cs = cs[np.argsort(corner_w[cs])]
+            if r < n_f:  # left: the ring runs against the outline parameter
+                cs = cs[::-1]
+            padded[r, 3 : 3 + len(cs)] = self.corner(cs)
+        keep = padded >= 0
+        keep[:, -1] &= padded[:, -1] != padded[:, 0]
+        keep[:, 2] &= padded[:, 2] != padded[:, 1]
+        faces_flat = padded[keep]
+        sizes = keep.sum(1)
+        side = np.repeat(np.array(["L", "R"]), n_f)
+        ends = np.zeros(n_f, dtype=bool)
+        ends[0] = not self.start_cut[index]
+        ends[-1] |= not self.end_cut[index]
+        kind = np.where(np.tile(ends, 2), "flat", "ruled")
+        third = np.where(np.tile(f > a, 2), base[:, 3], base[:, 2])
+        third = np.where(np.arange(2 * n_f) < n_f, third, np.where(np.tile(f > a, 2), base[:, 2], base[:, 3]))
+        lo = np.tile(f, 2)
+        plane = np.c_[lo, lo + 1, third]
+        between = np.tile((f > a) & (f < b + 1), 2)
+        used = np.unique(faces_flat)
+        remap = np.full(len(x2d), -1, dtype=np.int64)
+        remap[used] = np.arange(len(used))
+
+        assign = "M" if self.assignment == "mountain" else "V"
+        path = np.arange(a, b + 3)
+        e_crease = np.c_[path[:-1], path[1:]]
+        crease_kind = np.array(["crease"] * len(e_crease), dtype=object)
+        if not self.start_cut[index]:
+            crease_kind[0] = "extension"
+        if not self.end_cut[index]:
+            crease_kind[-1] = "extension"
+        alpha = self.alpha[index]
+        alpha_path = np.r_[alpha[a], alpha[a : b + 1], alpha[b]]
+        sign = -1.0 if assign == "M" else 1.0
+        angle = sign * np.degrees(alpha_path[:-1] + alpha_path[1:])
+        spokes = np.arange(a + 1, b + 2)
+        e_rule = np.r_[np.c_[spokes, self.left(spokes)], np.c_[spokes, self.right(spokes)]]
+        param = self.outline_param[index]
+        on_outline = np.r_[s_slot, e_slot, self.left(spokes), self.right(spokes),
+                           self.corner(np.flatnonzero(corner_side >= 0))].astype(np.int64)
+        order = on_outline[np.argsort(param[on_outline], kind="stable")]
+        e_out = np.c_[order, np.roll(order, -1)]
+        e_out = e_out[np.linalg.norm(x2d[e_out[:, 0]] - x2d[e_out[:, 1]], axis=1) > 1e-12]
+        edges = np.concatenate([e_crease, e_rule, e_out]).astype(np.int64)
+        n_c, n_r, n_o = len(e_crease), len(e_rule), len(e_out)
+        interior = np.ones(len(used), dtype=bool)
+        interior[remap[order]] = False
+        return Mesh(
+            vertices_2d=x2d[used],
+            vertices_3d=x3d[used],
+            face_indices=remap[faces_flat],
+            face_offsets=np.r_[0, np.cumsum(sizes)].astype(np.int64),
+            face_side=side,
+            face_crease=np.full(len(sizes), self.crease_id),
+            face_kind=kind,
+            face_plane=remap[plane],
+            face_between_rulings=between,
+            edges=remap[edges],
+            edge_assignment=np.array([assign] * n_c + ["F"] * n_r + ["B"] * n_o),
+            edge_kind=np.array(list(crease_kind) + ["ruling"] * n_r + ["outline"] * n_o),
+            edge_crease=np.r_[np.full(n_c + n_r, self.crease_id), np.full(n_o, -1)].astype(np.int64),
+            edge_fold_angle=np.r_[angle, np.zeros(n_r + n_o)],
+            vertex_interior=interior,
+        )
+
+
+def _crease_end(paper, x2d, x3d, t2d, t3d, inner, sign):
+    """S (sign -1) or E (sign +1) of every member: 2D, 3D, outline parameter, cut?"""
+    n = x2d.shape[-2]
+    outer = inner + (1 if sign > 0 else -1)
+    cut = (outer >= 0) & (outer < n)
+    outer_c = np.clip(outer, 0, n - 1)
+    p2, p3 = _take(x2d, inner), _take(x3d, inner)
+    d2 = np.where(cut[..., None], _take(x2d, outer_c) - p2, sign * _take(t2d, inner))
+    d3 = np.where(cut[..., None], _take(x3d, outer_c) - p3, sign * _take(t3d, inner))
+    t, param = paper.cast(p2, d2, t_max=np.where(cut, 1.0 + 1e-12, np.inf))
+    if not np.all(np.isfinite(t)):
+        raise GeometryError("could not find where the crease meets the outline", field="crease")
+    return p2 + t[..., None] * d2, p3 + t[..., None] * d3, param, cut
+
+
+def _exact_crossings(crossing, stray, path2, ends2, a, b):
+    """Segment tests for the sides where the outline order does not decide."""
+    from .rulings import segment_crossings
+
+    crossing = crossing.copy()
+    for index in zip(*np.nonzero(stray.any(-1))):
+        member, side = index[:-1], index[-1]
+        p = np.arange(int(a[member]) + 1, int(b[member]) + 2)
+        pairs = segment_crossings(path2[member][p], ends2[side][member][p])
+        exact = np.zeros(crossing.shape[-2:], dtype=bool)
+        exact[p[pairs[:, 0]], p[pairs[:, 1]]] = True
+        crossing[index] = exact
+    return crossing
+
+
+def build_strips(crease, left, right, paper, *, crease_id: int = 0) -> Strips:
+    """The strips of ``crease`` with its clipped rulings on ``paper`` (batched)."""
+    n = crease.samples
+    shape = crease.batch_shape
+    x2d = np.broadcast_to(crease.X2d, shape + (n, 2))
+    x3d = np.broadcast_to(crease.X, shape + (n, 3))
+    a, b = inside_range(np.broadcast_to(left.inside, shape + (n,)), crease_id)
+    t2d = np.broadcast_to(crease.T2d, shape + (n, 2))
+    t3d = np.broadcast_to(crease.T, shape + (n, 3))
+    s2, s3, s_par, s_cut = _crease_end(paper, x2d, x3d, t2d, t3d, a, -1.0)
+    e2, e3, e_par, e_cut = _crease_end(paper, x2d, x3d, t2d, t3d, b, 1.0)
+
+    def slots(values, first, last):
+        pad = values[..., :1, :]
+        out = np.concatenate([pad, values, pad], axis=-2)
+        _put(out, a, first)
+        _put(out, b + 2, last)
+        return out
+
+    path2, path3 = slots(x2d, s2, e2), slots(x3d, s3, e3)
+    ends2 = [slots(np.broadcast_to(r.end_2d, shape + (n, 2)), s2, e2) for r in (left, right)]
+    ends3 = [slots(np.broadcast_to(r.end_3d, shape + (n, 3)), s3, e3) for r in (left, right)]
+
+    perimeter = paper.perimeter
+    zero = np.zeros(shape + (1,))
+    par = [np.concatenate([zero, np.broadcast_to(r.end_param, shape + (n,)), zero], -1)
+           for r in (left, right)]
+    for p in par:
+        np.put_along_axis(p, a[..., None], s_par[..., None], -1)
+        np.put_along_axis(p, (b + 2)[..., None], e_par[..., None], -1)
+    path_par = np.zeros(shape + (n + 2,))
+    np.put_along_axis(path_par, a[..., None], s_par[..., None], -1)
+    np.put_along_axis(path_par, (b + 2)[..., None], e_par[..., None], -1)
+    total_l = (s_par - e_par) % perimeter
+    total_r = (e_par - s_par) % perimeter
+    w = np.stack([(s_par[..., None] - par[0]) % perimeter, (par[1] - s_par[..., None]) % perimeter], -2)
+    slot = np.arange(n + 2)
+    np.put_along_axis(w, np.broadcast_to(a[..., None, None], shape + (2, 1)), 0.0, -1)
+    total = np.stack([total_l, total_r], -1)
+    np.put_along_axis(w, np.broadcast_to((b + 2)[..., None, None], shape + (2, 1)), total[..., None], -1)
+
+    # crossings: inversions of w among the rulings, and rulings that end on the wrong arc
+    spoke = (slot > a[..., None]) & (slot < b[..., None] + 2)  # slots holding rulings
+    stray = spoke[..., None, :] & ((w <= _EPS) | (w >= total[..., None] - _EPS))
+    face_spoke = (slot >= a[..., None]) & (slot <= b[..., None] + 2)
+    rising = np.where(face_spoke[..., None, 1:] & face_spoke[..., None, :-1],
+                      np.diff(w, axis=-1) > 0, True).all(axis=(-2, -1))
+    crossing = np.zeros(shape + (2, n + 2, n + 2), dtype=bool)
+    tangled = ~rising  # only members whose spoke order is not monotone can have crossings
+    if np.any(tangled):
+        wt, st_ = w[tangled], spoke[tangled]
+        later = slot[:, None] < slot[None, :]
+        crossing[tangled] = (st_[:, None, :, None] & st_[:, None, None, :] & later
+                             & (wt[..., :, None] > wt[..., None, :] + _EPS))
+    if np.any(stray):  # a ruling ends on the other side's arc: it crossed the crease path
+        crossing = _exact_crossings(crossing, stray, path2, ends2, a, b)
+
+    # paper corners: the side and face that hold them
+    cpar = paper.cumulative[:-1]
+    wl = (s_par[..., None] - cpar) % perimeter
+    wr = (cpar - s_par[..., None]) % perimeter
+    on_left = (wl > _EPS) & (wl < total_l[..., None] - _EPS)
+    on_right = (wr > _EPS) & (wr < total_r[..., None] - _EPS)
+    corner_side = np.where(on_left, 0, np.where(on_right, 1, -1))
+    wc = np.where(on_left, wl, wr)
+    ws = np.take_along_axis(w, np.broadcast_to(np.where(on_left, 0, 1)[..., :, None],
+                                               shape + (len(cpar), n + 2)), -2)
+    below = (ws < wc[..., None]) & face_spoke[..., None, :]
+    near = (np.abs(ws - wc[..., None]) <= _EPS) & face_spoke[..., None, :]
+    corner_side = np.where(near.any(-1), -1, corner_side)
+    corner_face = np.clip(a[..., None] + below.sum(-1) - 1, 0, n)
+
+    # vertices: path, left ends, right ends, corners (3D from their face's rigid map)
+    corners2 = np.broadcast_to(paper.outline, shape + paper.outline.shape)
+    v2 = np.concatenate([path2, ends2[0], ends2[1], corners2], -2)
+    v3 = np.concatenate([path3, ends3[0], ends3[1], np.zeros(shape + (len(cpar), 3))], -2)
+    strips = Strips(
+        samples=n, x2d=v2, x3d=v3, a=a, b=b, start_cut=s_cut, end_cut=e_cut, spoke_w=w,
+        corner_side=corner_side, corner_face=corner_face, corner_w=wc,
+        alpha=np.broadcast_to(crease.alpha, shape + (n,)), crossing=crossing,
+        stray=stray.sum(axis=(-2, -1)),
+        outline_param=np.concatenate([path_par, par[0], par[1],
+                                      np.broadcast_to(cpar, shape + (len(cpar),))], -1),
+        assignment=crease.assignment, crease_id=crease_id)
+    if len(cpar):
+        fs = strips.face_slots[np.clip(corner_side, 0, 1), corner_face]  # (..., C, 4)
+        src = np.take_along_axis(v2, fs.reshape(shape + (-1,))[..., None], -2).reshape(fs.shape + (2,))
+        dst = np.take_along_axis(v3, fs.reshape(shape + (-1,))[..., None], -2).reshape(fs.shape + (3,))
+        src3 = np.concatenate([src, np.zeros(src.shape[:-1] + (1,))], -1)
+        r, t = rigid_fit_batch(src3, dst)
+        c3 = np.einsum("...ij,...j->...i", r, np.concatenate([corners2, np.zeros(corners2.shape[:-1] + (1,))], -1)) + t
+        v3[..., 3 * (n + 2):, :] = c3
+    return strips
