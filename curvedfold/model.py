@@ -83,6 +83,8 @@ class FoldModel:
             d2 = directions_2d(beta, c.T2d, c.N2d, side)
             d3 = directions_3d(beta, c.alpha, t, n, b, side) * mirror
             length, param = self.paper.cast(c.X2d, d2)
+            if np.any(inside & ~np.isfinite(length)):
+                raise GeometryError("a ruling finds no outline to end on", field="paper")
             length = np.where(inside, length, 0.0)
             param = np.where(inside, param, 0.0)
             out.append(Ruling(side, beta, c.X2d, c.X, d2, d3, length, inside, param))

@@ -93,16 +93,25 @@ class Paper:
         return float(0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
 
     # -- queries ----------------------------------------------------------------------
+    @cached_property
+    def margin(self) -> float:
+        """Points closer than this to the outline count as on it, not inside (mm)."""
+        xmin, ymin, xmax, ymax = self.bounds
+        return 1e-7 * float(np.hypot(xmax - xmin, ymax - ymin))
+
     def contains(self, points: np.ndarray) -> np.ndarray:
-        """Whether points (..., 2) lie strictly inside, (...); crossing-number test."""
+        """Whether points (..., 2) lie inside, farther than :attr:`margin` from the outline, (...)."""
         a, e = self.edges
         p = np.asarray(points, dtype=float)[..., None, :]
+        rel = p - a
+        u = np.clip((rel[..., 0] * e[:, 0] + rel[..., 1] * e[:, 1]) / (e[:, 0] ** 2 + e[:, 1] ** 2), 0, 1)
+        gap = np.hypot(rel[..., 0] - u * e[:, 0], rel[..., 1] - u * e[:, 1]).min(axis=-1)
         y0, y1 = a[:, 1], a[:, 1] + e[:, 1]
         straddle = (y0 > p[..., 1]) != (y1 > p[..., 1])
         with np.errstate(divide="ignore", invalid="ignore"):
             x_at = a[:, 0] + (p[..., 1] - y0) * e[:, 0] / e[:, 1]
         crossings = np.sum(straddle & (x_at > p[..., 0]), axis=-1)
-        return (crossings % 2) == 1
+        return ((crossings % 2) == 1) & (gap > self.margin)
 
     def cast(self, origins: np.ndarray, directions: np.ndarray, *, t_max: float = np.inf,
              tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
@@ -117,7 +126,7 @@ class Paper:
         d = np.asarray(directions, dtype=float)[..., None, :]
         denom = d[..., 0] * e[:, 1] - d[..., 1] * e[:, 0]
         w = a - o
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(all="ignore"):
             t = (w[..., 0] * e[:, 1] - w[..., 1] * e[:, 0]) / denom
             u = (w[..., 0] * d[..., 1] - w[..., 1] * d[..., 0]) / denom
         ok = (np.abs(denom) > 1e-300) & (t > tol) & (t <= t_max) & (u >= -1e-12) & (u <= 1 + 1e-12)
