@@ -17,6 +17,7 @@ isometry and flatness see it (DESIGN.md, "The trap").
 
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -149,28 +150,39 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
     shape = st.batch_shape
     n1 = st.samples + 1
     v2, v3 = st.x2d, st.x3d
-    fs = st.face_slots                                    # (2, N+1, 4)
-    q2, q3 = _gather(v2, fs), _gather(v3, fs)             # (..., 2, N+1, 4, d)
     active = np.broadcast_to(st.face_active[..., None, :], shape + (2, n1))
     f = np.arange(n1)
     between = active & (f > st.a[..., None, None]) & (f < st.b[..., None, None] + 1)
 
-    # isometry over the quads' six distances
-    err = [np.abs(_length(q3[..., i, :] - q3[..., j, :]) - _length(q2[..., i, :] - q2[..., j, :]))
-           for i, j in _PAIRS]
-    face_iso = np.where(active, np.maximum.reduce(err), 0.0)
+    # isometry: every edge and diagonal of the quads, each computed once
+    P3, P2 = v3[..., : st.n_path, :], v2[..., : st.n_path, :]
+    Q3 = np.stack([_gather(v3, st.left(np.arange(st.n_path))), _gather(v3, st.right(np.arange(st.n_path)))], -3)
+    Q2 = np.stack([_gather(v2, st.left(np.arange(st.n_path))), _gather(v2, st.right(np.arange(st.n_path)))], -3)
+    P3s, P2s = P3[..., None, :, :], P2[..., None, :, :]
 
-    # flatness: distance from the plane through the crease edge and one spoke end
-    start = f == st.a[..., None, None]
-    p0 = np.where((np.arange(2) == 0)[:, None, None], q3[..., 0, :], q3[..., 1, :])
-    p1 = np.where((np.arange(2) == 0)[:, None, None], q3[..., 1, :], q3[..., 0, :])
-    qa = np.where((np.arange(2) == 0)[:, None, None], q3[..., 3, :], q3[..., 2, :])
-    qb = np.where((np.arange(2) == 0)[:, None, None], q3[..., 2, :], q3[..., 3, :])
-    third = np.where(start[..., None], qb, qa)
-    normal = cross(p1 - p0, third - p0)
+    def err(u3, u2):
+        return np.abs(_length(u3) - _length(u2))
+
+    e_crease = err(P3[..., 1:, :] - P3[..., :-1, :], P2[..., 1:, :] - P2[..., :-1, :])[..., None, :]
+    e_rule = err(Q3 - P3s, Q2 - P2s)
+    face_iso = functools.reduce(np.maximum, [
+        e_crease, e_rule[..., :-1], e_rule[..., 1:],
+        err(Q3[..., 1:, :] - Q3[..., :-1, :], Q2[..., 1:, :] - Q2[..., :-1, :]),
+        err(Q3[..., 1:, :] - P3s[..., :-1, :], Q2[..., 1:, :] - P2s[..., :-1, :]),
+        err(Q3[..., :-1, :] - P3s[..., 1:, :], Q2[..., :-1, :] - P2s[..., 1:, :]),
+    ])
+    face_iso = np.where(active, face_iso, 0.0)
+
+    # flatness: distance of the quad's vertices from the plane through the crease edge
+    # and one spoke end (Q_f, or Q_f+1 in the start face, where Q_f is S itself)
+    start = (f == st.a[..., None, None])[..., None]
+    edge = (P3[..., 1:, :] - P3[..., :-1, :])[..., None, :, :]
+    third = np.where(start, Q3[..., 1:, :], Q3[..., :-1, :]) - P3s[..., :-1, :]
+    normal = cross(edge, third)
     norm = _length(normal)[..., None]
     normal = normal / np.where(norm > 0, norm, 1.0)
-    dist = np.maximum.reduce([np.abs(_dot(q3[..., i, :] - p0, normal)) for i in range(4)])
+    p0 = np.broadcast_to(P3s[..., :-1, :], normal.shape)
+    dist = np.maximum(np.abs(_dot(Q3[..., 1:, :] - p0, normal)), np.abs(_dot(Q3[..., :-1, :] - p0, normal)))
     face_flat = np.where(active, dist, 0.0)
 
     # corners: isometry to their face's vertices and to each other, distance from its plane
@@ -181,8 +193,9 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
         c3 = v3[..., 3 * st.n_path:, :]
         c2 = v2[..., 3 * st.n_path:, :]
         idx = (side * n1 + st.corner_face)                 # face id, (..., C)
-        cq3 = np.take_along_axis(q3.reshape(shape + (2 * n1, 4, 3)), idx[..., None, None], -3)
-        cq2 = np.take_along_axis(q2.reshape(shape + (2 * n1, 4, 2)), idx[..., None, None], -3)
+        slots = st.face_slots[side, st.corner_face]          # (..., C, 4)
+        cq3 = np.take_along_axis(v3[..., None, :, :], slots[..., None], -2)
+        cq2 = np.take_along_axis(v2[..., None, :, :], slots[..., None], -2)
         e_face = np.abs(np.linalg.norm(c3[..., None, :] - cq3, axis=-1)
                         - np.linalg.norm(c2[..., None, :] - cq2, axis=-1)).max(-1)
         same = (idx[..., :, None] == idx[..., None, :]) & used[..., :, None] & used[..., None, :]

@@ -188,10 +188,14 @@ def integrate_frenet(
     w1, w2 = w[..., 0, :], w[..., 1, :]
     hs = (h / 2.0)[..., None]
     omega = hs / 2.0 * (w1 + w2) + (np.sqrt(3.0) / 12.0) * hs**2 * cross(w2, w1)
-    fine = prefix_product(rodrigues(omega))  # (..., 2N-1, 3, 3)
-    tangent = fine[..., :, 0, :]
-    chords = h[..., None] / 6.0 * (tangent[..., 0:-1:2, :] + 4.0 * tangent[..., 1::2, :] + tangent[..., 2::2, :])
-    return fine[..., ::2, :, :], chords
+    half = rodrigues(omega)  # (..., 2(N-1), 3, 3)
+    first, second = half[..., 0::2, :, :], half[..., 1::2, :, :]
+    frames = prefix_product(second @ first)  # one rotation per sample interval: (..., N, 3, 3)
+    t0 = frames[..., :-1, 0, :]
+    t_mid = np.einsum("...j,...jk->...k", first[..., 0, :], frames[..., :-1, :, :])
+    t1 = frames[..., 1:, 0, :]
+    chords = h[..., None] / 6.0 * (t0 + 4.0 * t_mid + t1)
+    return frames, chords
 
 
 def polyline_curvature(points: np.ndarray) -> np.ndarray:
