@@ -17,6 +17,7 @@ _COMMANDS = {
     "check": ("check", "Check specs against their tolerances (exit 0 ok, 1 fail, 2 bad input)."),
     "example": ("example", "Write a bundled example spec."),
     "study": ("study", "Resolution study: developability against the number of samples."),
+    "motion": ("motion", "Fold or unfold motion with moving rulings: animated GLB, FOLD, filmstrip."),
 }
 
 

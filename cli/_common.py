@@ -62,7 +62,26 @@ class _Plain:
 
 def load(path: Path):
     """Read a spec file as a FoldModel; errors name the file and field."""
+    return load_spec_file(path).model()
+
+
+def load_spec_file(path: Path):
+    """Read and check a spec file (a :class:`curvedfold.spec.Spec`)."""
     from curvedfold.spec import read_spec
 
     with library_errors():
-        return read_spec(path).model()
+        return read_spec(path)
+
+
+def check_targets(targets, overwrite: bool) -> None:
+    """Refuse (exit 2) when an output exists and --overwrite is not given."""
+    existing = [t for t in targets if t.exists()]
+    if existing and not overwrite:
+        raise BadInput(f"{existing[0]} exists; use --overwrite to replace it")
+
+
+def motion_collisions(motion, label: str = "collisions") -> None:
+    """Check every frame of a motion for self-collision, with a progress bar on a terminal."""
+    with progress(range(motion.n_frames), label) as frames:
+        for f in frames:
+            motion.collisions_of(f)

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from ._common import (BadInput, library_errors, load, overwrite_option, progress, say,
-                      specs_argument)
+from ._common import (check_targets, library_errors, load_spec_file, overwrite_option, progress,
+                      say, specs_argument)
 
 #: --format name -> file suffix
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
@@ -25,16 +25,22 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool) ->
     """Build one spec and write its outputs; every output is made before any is written."""
     from curvedfold.exchange import format_for, to_bytes, write_atomic
 
-    model = load(path)
+    from .motion import OUTPUTS as MOTION_OUTPUTS, write_motion
+
+    spec = load_spec_file(path)
+    model = spec.model()
     targets = [out_dir / f"{model.name}{OUTPUTS[f]}" for f in formats]
-    existing = [t for t in targets if t.exists()]
-    if existing and not overwrite:
-        raise BadInput(f"{existing[0]} exists; use --overwrite to replace it")
+    motion_formats = [f for f in formats if f in MOTION_OUTPUTS]
+    check_targets(targets + [out_dir / f"{model.name}{MOTION_OUTPUTS[f]}" for f in motion_formats
+                             if spec.motion is not None], overwrite)
     with library_errors():
+        report = model.report(collisions=True)
         blobs = [to_bytes(model, format_for(t)) for t in targets]
-        report = model.report()
+        motion = spec.fold_motion() if spec.motion is not None else None
     for t, blob in zip(targets, blobs):
         write_atomic(t, blob)
+    if motion is not None:
+        targets += write_motion(motion, out_dir, motion_formats, overwrite)
     return report, targets
 
 
@@ -49,9 +55,10 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool) ->
 def command(specs, out_dir, formats, overwrite, quiet):
     """Build each SPEC (TOML or JSON) and write its outputs into OUT.
 
-    Prints each model's developability table. Exits 2 if a spec is invalid or
-    an output exists without --overwrite, 1 if a model cannot be built, else 0
-    (use `curvedfold check` to gate on the tolerances).
+    Prints each model's developability table. A spec with a [motion] table
+    also gets NAME.motion.{glb,fold,svg,json} (see `curvedfold motion`). Exits 2
+    if a spec is invalid or an output exists without --overwrite, 1 if a model
+    cannot be built, else 0 (use `curvedfold check` to gate on the tolerances).
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     status = 0

@@ -103,6 +103,7 @@ class Crease:
     heading: np.ndarray
     assignment: str = "mountain"
     alpha_mid: np.ndarray | None = None
+    base: "Crease | None" = None   #: the design a "frames" crease is derived from
 
     # -- constructors -------------------------------------------------------------
     @classmethod
@@ -170,15 +171,37 @@ class Crease:
 
     def replace(self, **changes) -> "Crease":
         """A copy with some fields changed, checked like a new crease."""
-        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if self.mode == "frames":
+            c = self.controls
+            return self.base.replace(**changes).states(
+                alpha_scale=c["alpha_scale"], alpha_shift=c["alpha_shift"], tau_scale=c["tau_scale"])
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "base"}
         fields.update(changes)
         return Crease._make(fields.pop("mode"), fields.pop("controls"), **fields)
+
+    def states(self, *, alpha_scale, alpha_shift, tau_scale) -> "Crease":
+        """States of this crease along a fold motion, one per frame (thesis 6.2.3).
+
+        With the design's alpha(s), tau(s) and k2d(s) fixed, frame f has
+        ``alpha_f = alpha_scale[f] alpha + alpha_shift[f]`` and
+        ``tau_f = tau_scale[f] tau``; k follows from (2.7) and everything else
+        is recomputed. Arrays (F,); the frame axis leads the batch axes.
+        """
+        if self.batch_shape:
+            raise GeometryError("a motion needs one design, got a batch", field="crease")
+        controls = {"alpha_scale": _readonly(alpha_scale), "alpha_shift": _readonly(alpha_shift),
+                    "tau_scale": _readonly(tau_scale)}
+        crease = Crease("frames", controls, self.length, self.samples, self.start, self.heading,
+                        self.assignment, None, self)
+        crease._check()
+        return crease
 
     # -- shapes -------------------------------------------------------------------
     @cached_property
     def batch_shape(self) -> tuple[int, ...]:
         """Leading batch axes shared by all inputs."""
-        shapes = [a.shape[:-1] for a in self.controls.values()]
+        tail = 0 if self.mode == "frames" else 1  # frames carry one value per frame
+        shapes = [a.shape[: a.ndim - tail] for a in self.controls.values()]
         shapes += [self.length.shape, self.start.shape[:-1], self.heading.shape]
         if self.alpha_mid is not None:
             shapes.append(self.alpha_mid.shape)
@@ -215,6 +238,12 @@ class Crease:
     def _params(self, at: str) -> dict[str, np.ndarray]:
         """k2d, k, tau, alpha (and alpha' at the samples) at ``at`` points."""
         mode = self.mode
+        if mode == "frames":
+            p = self.base.params if at == "samples" else self.base._gauss
+            c = {n: v[..., None] for n, v in self.controls.items()}
+            alpha = c["alpha_scale"] * p["alpha"] + c["alpha_shift"]
+            return {"k2d": p["k2d"], "k": p["k2d"] / np.cos(alpha), "tau": c["tau_scale"] * p["tau"],
+                    "alpha": alpha, "dalpha": c["alpha_scale"] * p["dalpha"]}
         if mode == "2d":
             k2d, alpha, tau = (self._spline(n, at) for n in ("k2d", "alpha", "tau"))
             k = k2d / np.cos(alpha)
@@ -299,7 +328,7 @@ class Crease:
 
     def _check(self) -> None:
         p = self.params
-        alpha_field = "alpha" if self.mode in ("2d", "3d") else "k" if self.mode == "curves" else "alpha_mid"
+        alpha_field = {"2d": "alpha", "3d": "alpha", "frames": "alpha", "curves": "k"}.get(self.mode, "alpha_mid")
         folded = np.broadcast_to(~self.flat[..., None], p["alpha"].shape)
         if np.any(self.flat[..., None] & (p["tau"] != 0.0)):
             raise GeometryError("a flat sheet (alpha = 0 everywhere) must have tau = 0", field="tau")
@@ -354,6 +383,8 @@ class Crease:
     # -- curves -------------------------------------------------------------------
     @cached_property
     def _curve2d(self):
+        if self.mode == "frames":  # k2d is fixed along a motion: the design's pattern
+            return self.base._curve2d
         g = self._gauss
         frames, chords = integrate_frenet(g["k2d"], np.zeros_like(g["k2d"]), self._h)
         c, s = np.cos(self.heading), np.sin(self.heading)
@@ -421,6 +452,10 @@ class Crease:
 
         def pick(a, tail):
             return np.broadcast_to(a, shape + a.shape[a.ndim - tail:])[index]
+
+        if self.mode == "frames":
+            c = {n: pick(a, 0) for n, a in self.controls.items()}
+            return self.base.states(**c)
 
         controls = {n: pick(a, 1) for n, a in self.controls.items()}
         return Crease._make(

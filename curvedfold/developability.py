@@ -282,6 +282,7 @@ class DevelopabilityReport:
     faces: int
     vertices: int
     tolerance: Tolerance = field(default_factory=Tolerance)
+    collisions: int | None = None  #: colliding face pairs; None where not checked
 
     @classmethod
     def from_figures(cls, figures: dict, index=(), *, name: str, samples: int, faces: int,
@@ -309,6 +310,8 @@ class DevelopabilityReport:
             out.append(f"{self.crossings} ruling crossings > {t.crossings} allowed")
         if self.rulings_across_crease:
             out.append(f"{self.rulings_across_crease} rulings cross the crease")
+        if self.collisions:
+            out.append(f"{self.collisions} pairs of faces pass through each other")
         return out
 
     @property
@@ -345,6 +348,9 @@ class DevelopabilityReport:
              verdict(self.crossings <= t.crossings)),
             ("rulings across the crease", f"{self.rulings_across_crease}", "0",
              verdict(self.rulings_across_crease == 0)),
+            ("self-collisions (face pairs)", "not checked" if self.collisions is None
+             else f"{self.collisions}", "0", "" if self.collisions is None
+             else verdict(self.collisions == 0)),
             ("non-injective area [mm^2]", f"{self.crossing_area:.3e}", "", ""),
             ("alpha min / max [deg]", f"{self.alpha_min_deg:.3f} / {self.alpha_max_deg:.3f}", "", ""),
         ]

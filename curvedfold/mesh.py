@@ -90,8 +90,12 @@ class Mesh:
 
     def with_vertices_3d(self, vertices_3d: np.ndarray) -> "Mesh":
         """The same topology and pattern with other 3D positions."""
+        return self.with_arrays(vertices_3d=np.asarray(vertices_3d, dtype=float))
+
+    def with_arrays(self, **arrays) -> "Mesh":
+        """The same topology with some arrays (coordinates, fold angles) replaced."""
         fields = {f: getattr(self, f) for f in self.__dataclass_fields__}
-        fields["vertices_3d"] = np.asarray(vertices_3d, dtype=float)
+        fields.update(arrays)
         return Mesh(**fields)
 
 

@@ -142,7 +142,27 @@ class FoldModel:
                 vertices=n_vertices, crossing_area=area, tolerance=tol))
         return out
 
-    def report(self, *, tolerance: Tolerance | None = None) -> DevelopabilityReport:
-        """Developability figures and verdict (against the model's tolerance by default)."""
+    def report(self, *, tolerance: Tolerance | None = None,
+               collisions: bool = False) -> DevelopabilityReport:
+        """Developability figures and verdict (against the model's tolerance by default).
+
+        With ``collisions=True`` the report also counts faces of the folded
+        state that pass through each other, and fails on any.
+        """
         self._require_single("report()")
-        return self.reports(tolerance=tolerance)[0]
+        report = self.reports(tolerance=tolerance)[0]
+        if collisions:
+            from .collision import self_intersections
+
+            report = replace(report, collisions=int(len(self_intersections(self._mesh))))
+        return report
+
+    def motion(self, *, frames: int = 20, to: str = "flat", alpha_max: float = np.radians(89.0)):
+        """The fold motion from this design to flat (``to="flat"``) or towards ``alpha_max``.
+
+        Returns a :class:`~curvedfold.motion.FoldMotion` whose models carry a
+        leading frame axis (thesis 6.2.3).
+        """
+        from .motion import fold_motion
+
+        return fold_motion(self, frames=frames, to=to, alpha_max=alpha_max)

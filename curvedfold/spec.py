@@ -131,7 +131,20 @@ _TOLERANCE = {
     "isometry_mm": _positive,
     "crossings": lambda p, v: _integer(p, v, minimum=0),
 }
-_TOP = {"version": None, "name": _string, "paper": None, "crease": None, "tolerance": None}
+def _alpha_max(path, v):
+    v = _number(path, v)
+    if not 0 < v < 90:
+        raise _Invalid(path, f"expected a number of degrees in (0, 90), got {v!r}")
+    return v
+
+
+_MOTION = {
+    "frames": lambda p, v: _integer(p, v, minimum=2),
+    "to": _choice("flat", "folded"),
+    "alpha_max_deg": _alpha_max,
+}
+_TOP = {"version": None, "name": _string, "paper": None, "crease": None, "tolerance": None,
+        "motion": None}
 
 
 def _table(path: str, value: Any, fields: dict, *, required: tuple[str, ...] = ()) -> dict:
@@ -197,12 +210,21 @@ class Spec:
     creases: tuple[Crease, ...]
     tolerance: Tolerance
     source: str = "<spec>"
+    motion: dict | None = None  #: frames, to, alpha_max (rad) of the [motion] table
 
     def model(self):
         """The :class:`~curvedfold.model.FoldModel` this spec describes."""
         from .model import FoldModel
 
         return FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance)
+
+    def fold_motion(self, **overrides):
+        """The :class:`~curvedfold.motion.FoldMotion` of the [motion] table (or defaults),
+        with keyword overrides ``frames``, ``to``, ``alpha_max``."""
+        settings = {"frames": 20, "to": "flat", "alpha_max": math.radians(89.0)}
+        settings.update(self.motion or {})
+        settings.update({k: v for k, v in overrides.items() if v is not None})
+        return self.model().motion(**settings)
 
 
 def spec_from_dict(data: Any, *, source: str = "<spec>") -> Spec:
@@ -248,7 +270,19 @@ def _spec(data: Any, source: str) -> Spec:
             raise _Invalid(f"crease[{i}]", "the crease leaves the paper and enters it again;"
                            " only one stretch of a crease may lie on the sheet")
     tol = Tolerance(**_table("tolerance", data.get("tolerance", {}), _TOLERANCE))
-    return Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source)
+    motion = None
+    if "motion" in data:
+        m = _table("motion", data["motion"], _MOTION)
+        motion = {"frames": m.get("frames", 20), "to": m.get("to", "flat"),
+                  "alpha_max": math.radians(m.get("alpha_max_deg", 89.0))}
+        if motion["to"] == "folded":
+            top = max(float(np.max(c.alpha)) for c in creases)
+            if motion["alpha_max"] <= top:
+                raise _Invalid("motion.alpha_max_deg", "expected more than the design's largest"
+                               f" folding angle ({math.degrees(top):.4g} degrees), got"
+                               f" {math.degrees(motion['alpha_max']):.6g}")
+    return Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source,
+                motion=motion)
 
 
 def read_spec(path: str | Path) -> Spec:

@@ -171,7 +171,44 @@ class Strips:
     # -- one member as a compact Mesh -----------------------------------------------------
     def mesh(self, index=()) -> Mesh:
         """The compact :class:`Mesh` of one member (``index`` into the batch axes)."""
-        index = index if isinstance(index, tuple) else (index,)
+        return self._compact(index if isinstance(index, tuple) else (index,))[0]
+
+    def _topology_key(self, index) -> tuple:
+        return (int(self.a[index]), int(self.b[index]), bool(self.start_cut[index]),
+                bool(self.end_cut[index]), self.corner_side[index].tobytes(),
+                self.corner_face[index].tobytes())
+
+    def _fold_angles(self, index, n_edges: int) -> np.ndarray:
+        a, b = int(self.a[index]), int(self.b[index])
+        alpha = self.alpha[index]
+        alpha_path = np.r_[alpha[a], alpha[a : b + 1], alpha[b]]
+        sign = -1.0 if self.assignment == "mountain" else 1.0
+        angle = sign * np.degrees(alpha_path[:-1] + alpha_path[1:])
+        return np.r_[angle, np.zeros(n_edges - len(angle))]
+
+    def meshes(self) -> list[Mesh]:
+        """Compact meshes of every member, in C order of the batch axes.
+
+        Members with the same topology (the usual case along a motion) share
+        one compaction; only their coordinates and fold angles are gathered.
+        """
+        out, cache = [], {}
+        for index in np.ndindex(*self.batch_shape):
+            key = self._topology_key(index)
+            hit = cache.get(key)
+            if hit is not None:
+                mesh, used, on_outline, order = hit
+                if np.array_equal(np.argsort(self.outline_param[index][on_outline], kind="stable"), order):
+                    out.append(mesh.with_arrays(
+                        vertices_2d=self.x2d[index][used], vertices_3d=self.x3d[index][used],
+                        edge_fold_angle=self._fold_angles(index, len(mesh.edges))))
+                    continue
+            mesh, used, on_outline, order = self._compact(index)
+            cache[key] = (mesh, used, on_outline, order)
+            out.append(mesh)
+        return out
+
+    def _compact(self, index):
         a, b = int(self.a[index]), int(self.b[index])
         x2d, x3d = self.x2d[index], self.x3d[index]
         corner_side, corner_face = self.corner_side[index], self.corner_face[index]
@@ -231,14 +268,15 @@ class Strips:
         param = self.outline_param[index]
         on_outline = np.r_[s_slot, e_slot, self.left(spokes), self.right(spokes),
                            self.corner(np.flatnonzero(corner_side >= 0))].astype(np.int64)
-        order = on_outline[np.argsort(param[on_outline], kind="stable")]
+        rank = np.argsort(param[on_outline], kind="stable")
+        order = on_outline[rank]
         e_out = np.c_[order, np.roll(order, -1)]
         e_out = e_out[np.linalg.norm(x2d[e_out[:, 0]] - x2d[e_out[:, 1]], axis=1) > 1e-12]
         edges = np.concatenate([e_crease, e_rule, e_out]).astype(np.int64)
         n_c, n_r, n_o = len(e_crease), len(e_rule), len(e_out)
         interior = np.ones(len(used), dtype=bool)
         interior[remap[order]] = False
-        return Mesh(
+        mesh = Mesh(
             vertices_2d=x2d[used],
             vertices_3d=x3d[used],
             face_indices=remap[faces_flat],
@@ -255,6 +293,7 @@ class Strips:
             edge_fold_angle=np.r_[angle, np.zeros(n_r + n_o)],
             vertex_interior=interior,
         )
+        return mesh, used, on_outline, rank
 
 
 def _crease_end(paper, x2d, x3d, t2d, t3d, inner, sign):

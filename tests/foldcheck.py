@@ -9,8 +9,12 @@ def _signed_area(p):
     return 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
 
 
-def check_frame_topology(doc: dict) -> None:
-    """Array lengths, indices, CCW faces, fold-angle signs against assignments."""
+def check_frame_topology(doc: dict, *, strict: bool = True) -> None:
+    """Array lengths, indices, CCW faces, fold-angle signs against assignments.
+
+    ``strict``: mountains strictly negative and valleys strictly positive; a motion
+    frame that is flat has creases at angle 0, so its check is not strict.
+    """
     v = np.asarray(doc["vertices_coords"], dtype=float)
     ev = np.asarray(doc["edges_vertices"])
     assign = doc["edges_assignment"]
@@ -21,9 +25,9 @@ def check_frame_topology(doc: dict) -> None:
     assert set(assign) <= {"B", "M", "V", "F"}
     for a, x in zip(assign, angle):
         if a == "M":
-            assert -180 <= x < 0
+            assert -180 <= x < 0 or (not strict and x == 0)
         elif a == "V":
-            assert 0 < x <= 180
+            assert 0 < x <= 180 or (not strict and x == 0)
         else:
             assert x == 0
     faces = doc["faces_vertices"]

@@ -17,7 +17,7 @@ __all__ = ["export", "to_bytes", "FORMATS", "format_for"]
 
 #: extension -> module name
 FORMATS = {".obj": "obj", ".glb": "gltf", ".svg": "svg", ".fold": "fold", ".json": "report",
-           ".txt": "report_text"}
+           ".txt": "report_text", ".csv": "report_csv"}
 
 
 def format_for(path: str | Path) -> str:
@@ -34,6 +34,10 @@ def to_bytes(obj, fmt: str) -> bytes:
 
     if fmt == "report_text":
         return (obj.report().to_text() + "\n").encode()
+    if fmt == "report_csv":
+        from .report import csv_bytes
+
+        return csv_bytes(obj)
     return import_module(f"{__name__}.{fmt}").to_bytes(obj)
 
 

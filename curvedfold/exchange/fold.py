@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from .. import __version__
 from ._common import finite_mesh, model_name
 
@@ -51,5 +53,49 @@ def document(model) -> dict:
     }
 
 
+def motion_document(motion) -> dict:
+    """Key frame: the design's crease pattern; file_frames: every frame's folded state.
+
+    Rulings move during a motion, so a frame whose 2D pattern differs from the
+    key frame carries its own topology and its 2D coordinates under
+    ``curvedfold:vertices_coords_2d``.
+    """
+    meshes = [finite_mesh(m) for m in motion.meshes]
+    doc = document(motion.model)
+    doc["file_classes"] = ["singleModel", "animation"]
+    key = motion.model.mesh()
+    frames = []
+    for f, (mesh, t) in enumerate(zip(meshes, motion.t)):
+        frame = {
+            "frame_title": f"frame {f}",
+            "frame_classes": ["foldedForm"],
+            "frame_attributes": ["3D"],
+            "frame_unit": "mm",
+            "frame_parent": 0,
+            "curvedfold:t": float(t),
+            "vertices_coords": _round(mesh.vertices_3d),
+        }
+        same = (mesh.vertices_2d.shape == key.vertices_2d.shape
+                and np.array_equal(mesh.face_indices, key.face_indices)
+                and np.abs(mesh.vertices_2d - key.vertices_2d).max() <= 1e-9)
+        if same:
+            frame["frame_inherit"] = True
+            frame["edges_foldAngle"] = [round(float(a), 12) for a in mesh.edge_fold_angle]
+        else:
+            frame.update({
+                "frame_inherit": False,
+                "curvedfold:vertices_coords_2d": _round(mesh.vertices_2d),
+                "edges_vertices": mesh.edges.tolist(),
+                "edges_assignment": mesh.edge_assignment.tolist(),
+                "edges_foldAngle": [round(float(a), 12) for a in mesh.edge_fold_angle],
+                "faces_vertices": [fv.tolist() for fv in mesh.faces],
+            })
+        frames.append(frame)
+    doc["file_frames"] = frames
+    return doc
+
+
 def to_bytes(model) -> bytes:
-    return (json.dumps(document(model), allow_nan=False) + "\n").encode()
+    doc = motion_document(model) if hasattr(model, "meshes") and hasattr(model, "frames") \
+        else document(model)
+    return (json.dumps(doc, allow_nan=False) + "\n").encode()

@@ -89,6 +89,8 @@ def base_document(name: str) -> dict:
 
 
 def to_bytes(model) -> bytes:
+    if hasattr(model, "meshes") and hasattr(model, "frames"):
+        return motion_to_bytes(model)
     mesh = finite_mesh(model)
     uv = normalised_uv(mesh, model.paper) * [1.0, -1.0] + [0.0, 1.0]
     pos, nor, tex = triangle_soup(mesh, mesh.vertices_3d * MM, uv)
@@ -104,6 +106,68 @@ def to_bytes(model) -> bytes:
     doc["meshes"] = [{"name": name, "primitives": [{
         "attributes": {"POSITION": a_pos, "NORMAL": a_nor, "TEXCOORD_0": a_tex},
         "indices": a_idx, "material": 0, "mode": 4}]}]
+    doc["bufferViews"] = b.views
+    doc["accessors"] = b.accessors
+    return glb(doc, bytes(b.blob))
+
+
+def motion_to_bytes(motion) -> bytes:
+    """One animation of all frames: morph targets with one-hot LINEAR weights where the
+    topology is constant, else a flipbook of one node per frame with STEP scale keys.
+
+    Frames are one second apart divided by the frame rate (24 frames per second).
+    """
+    meshes = [finite_mesh(m) for m in motion.meshes]
+    fps = 24.0
+    times = np.arange(len(meshes), dtype=float) / fps
+    name = model_name(motion)
+    doc = base_document(name)
+    b = _Builder()
+
+    def soup(mesh):
+        uv = normalised_uv(mesh, motion.paper) * [1.0, -1.0] + [0.0, 1.0]
+        return triangle_soup(mesh, mesh.vertices_3d * MM, uv)
+
+    a_time = b.add(times, "SCALAR", minmax=True)
+    if motion.constant_topology:
+        base_pos, base_nor, base_tex = soup(meshes[0])
+        a_pos = b.add(base_pos, "VEC3", target=_ARRAY_BUFFER, minmax=True)
+        a_nor = b.add(base_nor, "VEC3", target=_ARRAY_BUFFER)
+        a_tex = b.add(base_tex, "VEC2", target=_ARRAY_BUFFER)
+        targets = []
+        for mesh in meshes[1:]:
+            pos, nor, tex = soup(mesh)
+            targets.append({"POSITION": b.add(pos - base_pos, "VEC3", target=_ARRAY_BUFFER, minmax=True),
+                            "NORMAL": b.add(nor - base_nor, "VEC3", target=_ARRAY_BUFFER)})
+        n_t = len(targets)
+        weights = np.zeros((len(meshes), n_t))
+        weights[np.arange(1, len(meshes)), np.arange(n_t)] = 1.0  # frame 0 is the base
+        a_w = b.add(weights.reshape(-1), "SCALAR")
+        doc["meshes"] = [{"name": name, "weights": [0.0] * n_t, "primitives": [{
+            "attributes": {"POSITION": a_pos, "NORMAL": a_nor, "TEXCOORD_0": a_tex},
+            "targets": targets, "material": 0, "mode": 4}]}]
+        doc["nodes"] = [{"name": name, "mesh": 0}]
+        doc["animations"] = [{"name": "fold", "samplers": [
+            {"input": a_time, "output": a_w, "interpolation": "LINEAR"}],
+            "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}]
+    else:
+        doc["meshes"], children, samplers, channels = [], [], [], []
+        for f, mesh in enumerate(meshes):
+            pos, nor, tex = soup(mesh)
+            attrs = {"POSITION": b.add(pos, "VEC3", target=_ARRAY_BUFFER, minmax=True),
+                     "NORMAL": b.add(nor, "VEC3", target=_ARRAY_BUFFER),
+                     "TEXCOORD_0": b.add(tex, "VEC2", target=_ARRAY_BUFFER)}
+            doc["meshes"].append({"name": f"{name} frame {f}",
+                                  "primitives": [{"attributes": attrs, "material": 0, "mode": 4}]})
+            scale = np.zeros((len(meshes), 3))
+            scale[f] = 1.0
+            samplers.append({"input": a_time, "output": b.add(scale, "VEC3"), "interpolation": "STEP"})
+            channels.append({"sampler": f, "target": {"node": f + 1, "path": "scale"}})
+            children.append(f + 1)
+        doc["nodes"] = [{"name": name, "children": children}] + [
+            {"name": f"frame {f}", "mesh": f, "scale": [1.0, 1.0, 1.0] if f == 0 else [0.0, 0.0, 0.0]}
+            for f in range(len(meshes))]
+        doc["animations"] = [{"name": "fold", "samplers": samplers, "channels": channels}]
     doc["bufferViews"] = b.views
     doc["accessors"] = b.accessors
     return glb(doc, bytes(b.blob))

@@ -1,0 +1,77 @@
+"""curvedfold motion SPEC -o DIR: the fold or unfold motion with moving rulings."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from ._common import (check_targets, library_errors, load_spec_file, motion_collisions,
+                      overwrite_option, say)
+
+#: --format name -> file suffix
+OUTPUTS = {"glb": ".motion.glb", "fold": ".motion.fold", "svg": ".motion.svg",
+           "json": ".motion.json", "csv": ".motion.csv"}
+
+
+def _formats(ctx, param, value):
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names or any(n not in OUTPUTS for n in names):
+        raise click.BadParameter(f"expected a comma-separated list of {', '.join(OUTPUTS)}, got {value!r}")
+    return names
+
+
+def write_motion(motion, out_dir: Path, formats, overwrite: bool) -> list[Path]:
+    """Check collisions, make every output in memory, then write them all."""
+    from curvedfold.exchange import format_for, to_bytes, write_atomic
+
+    targets = [out_dir / f"{motion.name}{OUTPUTS[f]}" for f in formats]
+    check_targets(targets, overwrite)
+    with library_errors():
+        motion_collisions(motion)
+        blobs = [to_bytes(motion, format_for(t)) for t in targets]
+    for t, blob in zip(targets, blobs):
+        write_atomic(t, blob)
+    return targets
+
+
+def summary_line(motion) -> str:
+    s = motion.summary()
+    crossing = s["first_crossing_frame"]
+    collision = s["first_collision_frame"]
+    worst = max(r.isometry_max for r in motion.reports())
+    trans = motion.ruling_transition.max(axis=0)
+    return (f"{motion.name}: {motion.n_frames} frames to {motion.to}; worst isometry {worst:.3e} mm;"
+            f" ruling transition up to {trans[0]:.2f} / {trans[1]:.2f} deg (left / right);"
+            f" first crossing frame {crossing if crossing is not None else 'none'};"
+            f" first collision frame {collision if collision is not None else 'none'}"
+            f"; {'ok' if s['ok'] else 'FAIL'}")
+
+
+@click.command("motion")
+@click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder.")
+@click.option("--frames", type=click.IntRange(min=2), default=None,
+              help="Number of frames, design and end included [spec's [motion] or 20].")
+@click.option("--to", "to", type=click.Choice(["flat", "folded"]), default=None,
+              help="Unfold to flat, or fold further towards --alpha-max-deg [spec or flat].")
+@click.option("--alpha-max-deg", type=click.FloatRange(0, 90, min_open=True, max_open=True),
+              default=None, help="Largest folding angle of --to folded, below 90 [spec or 89].")
+@click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,
+              callback=_formats, help="Outputs to write, comma-separated.")
+@overwrite_option
+def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite):
+    """Compute the motion of SPEC from its design to flat (or further folded) and
+    write DIR/NAME.motion.{glb,fold,svg,json,csv}: an animated glTF, every frame in
+    FOLD, a filmstrip of the crease pattern with the rulings of each frame, and the
+    per-frame report. Exit 0 when written (1 if the model cannot be built, 2 on bad input)."""
+    parsed = load_spec_file(spec)
+    with library_errors():
+        motion = parsed.fold_motion(frames=frames, to=to,
+                                    alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    targets = write_motion(motion, out_dir, formats, overwrite)
+    click.echo(summary_line(motion))
+    say("wrote " + ", ".join(str(t) for t in targets))
