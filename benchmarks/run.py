@@ -74,6 +74,25 @@ def looped_reports(alpha, samples):
     return [cf.FoldModel(PAPER, (crease(samples, alpha_deg=a),)).report() for a in alpha]
 
 
+def whole_motion(frames, samples):
+    motion = cf.FoldModel(PAPER, (crease(samples),)).motion(frames=frames, to="flat")
+    motion.meshes
+    return motion.reports()
+
+
+def motion_by_static_builds(frames, samples):
+    out = []
+    for t in np.linspace(0.0, 1.0, frames):
+        d = DESIGN
+        c = cf.Crease.from_2d(k2d=d["k2d"], alpha=(1 - t) * np.radians(d["alpha_deg"]),
+                              tau=(1 - t) * np.asarray(d["tau"]), length=d["length"], samples=samples,
+                              start=d["start"], heading=np.radians(d["heading_deg"]))
+        m = cf.FoldModel(PAPER, (c,))
+        m.mesh()
+        out.append(m.report())
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
@@ -88,6 +107,14 @@ def main(argv=None) -> int:
     lib = median_ms(lambda: batched_reports(alpha, samples), max(3, rep // 3))
     loop = median_ms(lambda: looped_reports(alpha, samples), max(3, rep // 10))
     rows.append(("100 designs, N=100: reports() via the batch axis (vs one model at a time)", lib, loop))
+    lib = median_ms(lambda: whole_motion(100, 100), max(3, rep // 3))
+    loop = median_ms(lambda: motion_by_static_builds(100, 100), max(3, rep // 10))
+    rows.append(("motion, 100 frames x N=100: meshes + reports (vs a static build per frame)", lib, loop))
+    from curvedfold.collision import self_intersections
+
+    mesh = cf.FoldModel(PAPER, (crease(100),)).mesh()
+    rows.append(("self-collision check of one N=100 frame", median_ms(lambda: self_intersections(mesh), rep),
+                 float("nan")))
 
     # agreement check: the baseline computes the same figures
     r, b = full_build(100), baseline(100)
@@ -98,7 +125,10 @@ def main(argv=None) -> int:
     width = max(len(r[0]) for r in rows)
     print(f"{'case'.ljust(width)}  {'library [ms]':>13}  {'baseline [ms]':>13}  {'speed-up':>9}")
     for name, lib, base in rows:
-        print(f"{name.ljust(width)}  {lib:>13.3f}  {base:>13.3f}  {base / lib:>8.1f}x")
+        if np.isnan(base):
+            print(f"{name.ljust(width)}  {lib:>13.3f}  {'-':>13}  {'-':>9}")
+        else:
+            print(f"{name.ljust(width)}  {lib:>13.3f}  {base:>13.3f}  {base / lib:>8.1f}x")
     return 0
 
 
