@@ -46,8 +46,8 @@ def crease(samples, k2d=None, alpha_deg=None):
         heading=np.radians(d["heading_deg"]))
 
 
-def full_build(samples):
-    model = cf.FoldModel(PAPER, (crease(samples),))
+def full_build(samples, method="analytic"):
+    model = cf.FoldModel(PAPER, (crease(samples),), method=method)
     model.mesh()
     return model.report()
 
@@ -74,8 +74,8 @@ def looped_reports(alpha, samples):
     return [cf.FoldModel(PAPER, (crease(samples, alpha_deg=a),)).report() for a in alpha]
 
 
-def whole_motion(frames, samples):
-    motion = cf.FoldModel(PAPER, (crease(samples),)).motion(frames=frames, to="flat")
+def whole_motion(frames, samples, method="analytic"):
+    motion = cf.FoldModel(PAPER, (crease(samples),), method=method).motion(frames=frames, to="flat")
     motion.meshes
     return motion.reports()
 
@@ -110,6 +110,12 @@ def main(argv=None) -> int:
     lib = median_ms(lambda: whole_motion(100, 100), max(3, rep // 3))
     loop = median_ms(lambda: motion_by_static_builds(100, 100), max(3, rep // 10))
     rows.append(("motion, 100 frames x N=100: meshes + reports (vs a static build per frame)", lib, loop))
+    for n in (100, 1000):
+        rows.append((f"exact construction, N={n} (vs the analytic build)",
+                     median_ms(lambda: full_build(n, "exact"), rep), median_ms(lambda: full_build(n), rep)))
+    rows.append(("exact construction, motion of 100 frames x N=100 (vs analytic)",
+                 median_ms(lambda: whole_motion(100, 100, "exact"), max(3, rep // 3)),
+                 median_ms(lambda: whole_motion(100, 100), max(3, rep // 3))))
     from curvedfold.collision import self_intersections
 
     mesh = cf.FoldModel(PAPER, (crease(100),)).mesh()
@@ -124,6 +130,7 @@ def main(argv=None) -> int:
           f" angle-sum max {r.angle_sum_max:.3e} / {b['angle_sum_max']:.3e} rad")
     width = max(len(r[0]) for r in rows)
     print(f"{'case'.ljust(width)}  {'library [ms]':>13}  {'baseline [ms]':>13}  {'speed-up':>9}")
+    print("(for the exact rows the baseline column is the analytic build: a ratio below 1 is its cost)")
     for name, lib, base in rows:
         if np.isnan(base):
             print(f"{name.ljust(width)}  {lib:>13.3f}  {'-':>13}  {'-':>9}")

@@ -283,17 +283,20 @@ class DevelopabilityReport:
     vertices: int
     tolerance: Tolerance = field(default_factory=Tolerance)
     collisions: int | None = None  #: colliding face pairs; None where not checked
+    exact_deviation_mm: float | None = None  #: exact construction: largest distance to the analytic mesh
+    exact_margin: float | None = None  #: exact construction: smallest cone margin (see curvedfold.exact)
 
     @classmethod
     def from_figures(cls, figures: dict, index=(), *, name: str, samples: int, faces: int,
                      vertices: int, crossing_area: float, tolerance: Tolerance):
         """The report of member ``index`` of :func:`strip_figures`' arrays."""
         get = {k: v[index] for k, v in figures.items()}
+        extra = {k: float(get.pop(k)) for k in ("exact_deviation_mm", "exact_margin") if k in get}
         return cls(name=name, samples=samples, crossing_area=crossing_area, faces=faces,
                    vertices=vertices, tolerance=tolerance,
                    crossings=int(get.pop("crossings")),
                    rulings_across_crease=int(get.pop("rulings_across_crease")),
-                   **{k: float(v) for k, v in get.items()})
+                   **{k: float(v) for k, v in get.items()}, **extra)
 
     @property
     def failures(self) -> list[str]:
@@ -351,6 +354,9 @@ class DevelopabilityReport:
             ("self-collisions (face pairs)", "not checked" if self.collisions is None
              else f"{self.collisions}", "0", "" if self.collisions is None
              else verdict(self.collisions == 0)),
+            *([("exact: distance to analytic [mm]", f"{self.exact_deviation_mm:.3e}", "", ""),
+               ("exact: smallest cone margin", f"{self.exact_margin:.3e}", "", "")]
+              if self.exact_deviation_mm is not None else []),
             ("non-injective area [mm^2]", f"{self.crossing_area:.3e}", "", ""),
             ("alpha min / max [deg]", f"{self.alpha_min_deg:.3f} / {self.alpha_max_deg:.3f}", "", ""),
         ]

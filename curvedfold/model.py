@@ -21,7 +21,21 @@ from .paper import Paper
 from .rulings import Ruling, directions_2d, directions_3d, ruling_angles
 from .strips import Strips, build_strips
 
-__all__ = ["FoldModel"]
+__all__ = ["FoldModel", "METHODS"]
+
+METHODS = ("analytic", "exact")
+
+
+def _deviation(st: Strips, an: Strips) -> np.ndarray:
+    """Largest distance between two strips' vertices over the slots in the mesh, (...)."""
+    n = st.samples
+    slot = np.arange(n + 2)
+    path = (slot >= st.a[..., None]) & (slot <= st.b[..., None] + 2)
+    ends = (slot > st.a[..., None]) & (slot < st.b[..., None] + 2)
+    corners = st.corner_side >= 0
+    used = np.concatenate([path, ends, ends, corners], axis=-1)
+    d = np.sqrt(((st.x3d - an.x3d) ** 2).sum(-1))
+    return np.where(used, d, 0.0).max(-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,8 +58,14 @@ class FoldModel:
     tolerance: Tolerance = field(default_factory=Tolerance)
     #: ruling angles (left, right), scalars or (..., N), used where the sheet is flat
     flat_beta: tuple = (np.pi / 2, np.pi / 2)
+    #: "analytic" (the ruling model, thesis 6.1) or "exact" (its 2D pattern folded rigidly,
+    #: every face planar and congruent; see curvedfold.exact)
+    method: str = "analytic"
 
     def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise GeometryError(f"expected one of {', '.join(METHODS)}, got {self.method!r}",
+                                field="mesh.method")
         if len(self.creases) != 1:
             raise GeometryError(
                 f"expected exactly one crease, got {len(self.creases)}; several creases on"
@@ -97,16 +117,45 @@ class FoldModel:
                 " (or reports() for the whole batch)")
 
     @cached_property
-    def strips(self) -> Strips:
-        """The quad strips of every member as fixed-slot arrays (batched)."""
+    def exact(self):
+        """The exact construction: ``(left, right, x3d, t3d, margin)`` (see :mod:`curvedfold.exact`)."""
+        from .exact import fold_exactly
+
+        c = self.crease
+        left, right = self.rulings
+        x, rl, rr, t, margin = fold_exactly(c.X2d, c.T2d, left.direction_2d, right.direction_2d,
+                                            c.X, c.T, left.direction_3d, right.direction_3d, c.middle)
+        if np.any(c.flat):  # the flat sheet is its pattern, exactly (cones tangent everywhere)
+            flat = c.flat[..., None, None]
+            x, t = np.where(flat, c.X, x), np.where(flat, c.T, t)
+            rl = np.where(flat, left.direction_3d, rl)
+            rr = np.where(flat, right.direction_3d, rr)
+            margin = np.where(c.flat, 0.0, margin)
+        rulings = [replace(r, origin_3d=x, direction_3d=d) for r, d in ((left, rl), (right, rr))]
+        return rulings[0], rulings[1], x, t, margin
+
+    @cached_property
+    def analytic_strips(self) -> Strips:
+        """The quad strips of the analytic construction (batched fixed-slot arrays)."""
         left, right = self.rulings
         return build_strips(self.crease, left, right, self.paper, crease_id=0)
 
-    def mesh(self, index=()) -> Mesh:
+    @cached_property
+    def strips(self) -> Strips:
+        """The quad strips of every member as fixed-slot arrays (batched), by ``method``."""
+        if self.method == "analytic":
+            return self.analytic_strips
+        left, right, x, t, _ = self.exact
+        return build_strips(self.crease, left, right, self.paper, crease_id=0, x3d=x, t3d=t)
+
+    def mesh(self, index=(), *, method: str | None = None) -> Mesh:
         """The mesh of the crease pattern and the folded state (DESIGN.md, Mesh).
 
-        For a batched model, ``index`` picks the member.
+        For a batched model, ``index`` picks the member; ``method`` overrides the
+        model's construction ("analytic" or "exact").
         """
+        if method is not None and method != self.method:
+            return self.replace(method=method).mesh(index)
         if index == ():
             self._require_single("mesh()")
             return self._mesh
@@ -127,6 +176,10 @@ class FoldModel:
         """Reports of every member, flattened in C order (one per model for a single model)."""
         st = self.strips
         figures = strip_figures(st)
+        if self.method == "exact":
+            an = self.analytic_strips
+            figures["exact_deviation_mm"] = _deviation(st, an)
+            figures["exact_margin"] = np.broadcast_to(self.exact[4], st.batch_shape)
         tol = tolerance or self.tolerance
         out = []
         for index in np.ndindex(*self.batch_shape):

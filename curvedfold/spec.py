@@ -143,8 +143,9 @@ _MOTION = {
     "to": _choice("flat", "folded"),
     "alpha_max_deg": _alpha_max,
 }
+_MESH = {"method": _choice("analytic", "exact")}
 _TOP = {"version": None, "name": _string, "paper": None, "crease": None, "tolerance": None,
-        "motion": None}
+        "motion": None, "mesh": None}
 
 
 def _table(path: str, value: Any, fields: dict, *, required: tuple[str, ...] = ()) -> dict:
@@ -211,12 +212,14 @@ class Spec:
     tolerance: Tolerance
     source: str = "<spec>"
     motion: dict | None = None  #: frames, to, alpha_max (rad) of the [motion] table
+    method: str = "analytic"    #: [mesh] method: "analytic" or "exact"
 
     def model(self):
         """The :class:`~curvedfold.model.FoldModel` this spec describes."""
         from .model import FoldModel
 
-        return FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance)
+        return FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance,
+                         method=self.method)
 
     def fold_motion(self, **overrides):
         """The :class:`~curvedfold.motion.FoldMotion` of the [motion] table (or defaults),
@@ -281,8 +284,9 @@ def _spec(data: Any, source: str) -> Spec:
                 raise _Invalid("motion.alpha_max_deg", "expected more than the design's largest"
                                f" folding angle ({math.degrees(top):.4g} degrees), got"
                                f" {math.degrees(motion['alpha_max']):.6g}")
+    method = _table("mesh", data.get("mesh", {}), _MESH).get("method", "analytic")
     return Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source,
-                motion=motion)
+                motion=motion, method=method)
 
 
 def read_spec(path: str | Path) -> Spec:

@@ -326,15 +326,20 @@ def _exact_crossings(crossing, stray, path2, ends2, a, b):
     return crossing
 
 
-def build_strips(crease, left, right, paper, *, crease_id: int = 0) -> Strips:
-    """The strips of ``crease`` with its clipped rulings on ``paper`` (batched)."""
+def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3d=None) -> Strips:
+    """The strips of ``crease`` with its clipped rulings on ``paper`` (batched).
+
+    ``x3d`` and ``t3d`` replace the crease's 3D polyline and tangents (the
+    exact construction passes its own); the rulings' 3D ends come from
+    ``left`` and ``right``.
+    """
     n = crease.samples
     shape = crease.batch_shape
     x2d = np.broadcast_to(crease.X2d, shape + (n, 2))
-    x3d = np.broadcast_to(crease.X, shape + (n, 3))
+    x3d = np.broadcast_to(crease.X if x3d is None else x3d, shape + (n, 3))
     a, b = inside_range(np.broadcast_to(left.inside, shape + (n,)), crease_id)
     t2d = np.broadcast_to(crease.T2d, shape + (n, 2))
-    t3d = np.broadcast_to(crease.T, shape + (n, 3))
+    t3d = np.broadcast_to(crease.T if t3d is None else t3d, shape + (n, 3))
     s2, s3, s_par, s_cut = _crease_end(paper, x2d, x3d, t2d, t3d, a, -1.0)
     e2, e3, e_par, e_cut = _crease_end(paper, x2d, x3d, t2d, t3d, b, 1.0)
 
@@ -414,6 +419,18 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0) -> Strips:
         fs = strips.face_slots[np.clip(corner_side, 0, 1), corner_face]  # (..., C, 4)
         src = np.take_along_axis(v2, fs.reshape(shape + (-1,))[..., None], -2).reshape(fs.shape + (2,))
         dst = np.take_along_axis(v3, fs.reshape(shape + (-1,))[..., None], -2).reshape(fs.shape + (3,))
+        # An end face can be a sliver (a cut just past a sample, a short extension): fit it
+        # with one more point of its plane, far along the crease line it lies on.
+        reach = 0.1 * float(np.hypot(*np.subtract(paper.bounds[2:], paper.bounds[:2])))
+        aux2 = [np.where(s_cut[..., None], _take(x2d, np.maximum(a - 1, 0)), _take(x2d, a) - reach * _take(t2d, a)),
+                np.where(e_cut[..., None], _take(x2d, np.minimum(b + 1, n - 1)), _take(x2d, b) + reach * _take(t2d, b))]
+        aux3 = [np.where(s_cut[..., None], _take(x3d, np.maximum(a - 1, 0)), _take(x3d, a) - reach * _take(t3d, a)),
+                np.where(e_cut[..., None], _take(x3d, np.minimum(b + 1, n - 1)), _take(x3d, b) + reach * _take(t3d, b))]
+        first, last = corner_face == a[..., None], corner_face == b[..., None] + 1
+        extra2 = np.where(first[..., None], aux2[0][..., None, :], np.where(last[..., None], aux2[1][..., None, :], src[..., 0, :]))
+        extra3 = np.where(first[..., None], aux3[0][..., None, :], np.where(last[..., None], aux3[1][..., None, :], dst[..., 0, :]))
+        src = np.concatenate([src, extra2[..., None, :]], -2)
+        dst = np.concatenate([dst, extra3[..., None, :]], -2)
         src3 = np.concatenate([src, np.zeros(src.shape[:-1] + (1,))], -1)
         r, t = rigid_fit_batch(src3, dst)
         c3 = np.einsum("...ij,...j->...i", r, np.concatenate([corners2, np.zeros(corners2.shape[:-1] + (1,))], -1)) + t
