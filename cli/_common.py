@@ -13,6 +13,9 @@ from curvedfold.errors import CurvedFoldError, SpecError
 specs_argument = click.argument(
     "specs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 overwrite_option = click.option("--overwrite", is_flag=True, help="Replace existing output files.")
+method_option = click.option(
+    "--method", type=click.Choice(["analytic", "exact"]), default=None,
+    help="Mesh construction, overriding the spec's [mesh] method (default analytic).")
 
 
 class BadInput(click.ClickException):
@@ -60,17 +63,20 @@ class _Plain:
         return False
 
 
-def load(path: Path):
+def load(path: Path, method: str | None = None):
     """Read a spec file as a FoldModel; errors name the file and field."""
-    return load_spec_file(path).model()
+    return load_spec_file(path, method).model()
 
 
-def load_spec_file(path: Path):
-    """Read and check a spec file (a :class:`curvedfold.spec.Spec`)."""
+def load_spec_file(path: Path, method: str | None = None):
+    """Read and check a spec file (a :class:`curvedfold.spec.Spec`); ``method`` overrides [mesh]."""
+    from dataclasses import replace
+
     from curvedfold.spec import read_spec
 
     with library_errors():
-        return read_spec(path)
+        spec = read_spec(path)
+    return spec if method is None else replace(spec, method=method)
 
 
 def check_targets(targets, overwrite: bool) -> None:

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, library_errors, load_spec_file, overwrite_option, progress,
-                      say, specs_argument)
+from ._common import (check_targets, library_errors, load_spec_file, method_option,
+                      overwrite_option, progress, say, specs_argument)
 
 #: --format name -> file suffix
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
@@ -21,13 +21,13 @@ def _formats(ctx, param, value):
     return names
 
 
-def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool) -> tuple[object, list[Path]]:
+def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, method=None) -> tuple[object, list[Path]]:
     """Build one spec and write its outputs; every output is made before any is written."""
     from curvedfold.exchange import format_for, to_bytes, write_atomic
 
     from .motion import OUTPUTS as MOTION_OUTPUTS, write_motion
 
-    spec = load_spec_file(path)
+    spec = load_spec_file(path, method)
     model = spec.model()
     targets = [out_dir / f"{model.name}{OUTPUTS[f]}" for f in formats]
     motion_formats = [f for f in formats if f in MOTION_OUTPUTS]
@@ -51,8 +51,9 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool) ->
 @click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,
               callback=_formats, help="Outputs to write, comma-separated.")
 @overwrite_option
+@method_option
 @click.option("-q", "--quiet", is_flag=True, help="Do not print the report tables.")
-def command(specs, out_dir, formats, overwrite, quiet):
+def command(specs, out_dir, formats, overwrite, method, quiet):
     """Build each SPEC (TOML or JSON) and write its outputs into OUT.
 
     Prints each model's developability table. A spec with a [motion] table
@@ -65,7 +66,7 @@ def command(specs, out_dir, formats, overwrite, quiet):
     with progress(specs, "building") as bar:
         for path in bar:
             try:
-                report, targets = build_one(path, out_dir, formats, overwrite)
+                report, targets = build_one(path, out_dir, formats, overwrite, method)
             except click.ClickException as err:
                 say(f"error: {err.format_message()}")
                 status = max(status, err.exit_code)

@@ -6,13 +6,15 @@ import json
 
 import click
 
-from ._common import library_errors, load_spec_file, motion_collisions, progress, say, specs_argument
+from ._common import (library_errors, load_spec_file, method_option, motion_collisions, progress,
+                      say, specs_argument)
 
 
 @click.command("check")
 @specs_argument
 @click.option("--json", "as_json", is_flag=True, help="Print the reports as one JSON list.")
-def command(specs, as_json):
+@method_option
+def command(specs, as_json, method):
     """Print each SPEC's developability table; exit 0 when every tolerance
     holds and no faces pass through each other, 1 when one does not, 2 when a
     spec is invalid or unreadable. A spec with a [motion] table is checked on
@@ -22,7 +24,7 @@ def command(specs, as_json):
     with progress(specs, "checking") as bar:
         for path in bar:
             try:
-                spec = load_spec_file(path)
+                spec = load_spec_file(path, method)
                 with library_errors():
                     report = spec.model().report(collisions=True)
                     motion = spec.fold_motion() if spec.motion is not None else None

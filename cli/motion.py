@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, library_errors, load_spec_file, motion_collisions,
-                      overwrite_option, say)
+from ._common import (check_targets, library_errors, load_spec_file, method_option,
+                      motion_collisions, overwrite_option, say)
 
 #: --format name -> file suffix
 OUTPUTS = {"glb": ".motion.glb", "fold": ".motion.fold", "svg": ".motion.svg",
@@ -62,12 +62,13 @@ def summary_line(motion) -> str:
 @click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,
               callback=_formats, help="Outputs to write, comma-separated.")
 @overwrite_option
-def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite):
+@method_option
+def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method):
     """Compute the motion of SPEC from its design to flat (or further folded) and
     write DIR/NAME.motion.{glb,fold,svg,json,csv}: an animated glTF, every frame in
     FOLD, a filmstrip of the crease pattern with the rulings of each frame, and the
     per-frame report. Exit 0 when written (1 if the model cannot be built, 2 on bad input)."""
-    parsed = load_spec_file(spec)
+    parsed = load_spec_file(spec, method)
     with library_errors():
         motion = parsed.fold_motion(frames=frames, to=to,
                                     alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))

@@ -7,7 +7,7 @@ import math
 
 import click
 
-from ._common import library_errors, load, progress
+from ._common import library_errors, load, method_option, progress
 
 
 def _samples(ctx, param, value):
@@ -73,11 +73,12 @@ def table(samples, reports) -> str:
 @click.option("--samples", default="20,40,60,80,100", show_default=True, callback=_samples,
               help="Numbers of crease vertices, comma-separated.")
 @click.option("--json", "as_json", is_flag=True, help="Print the reports as JSON instead.")
-def command(spec, samples, as_json):
+@method_option
+def command(spec, samples, as_json, method):
     """Rebuild SPEC at several resolutions and print the developability figures
     per resolution (average and maximum, as thesis Tables 6-3 and 6-4) with the
     isometry error and its observed convergence order."""
-    model = load(spec)
+    model = load(spec, method)
     reports = study(model, samples)
     if as_json:
         click.echo(json.dumps([{"samples": n, **r.to_dict()} for n, r in zip(samples, reports)],
