@@ -238,3 +238,46 @@ def test_motion_cli_and_spec_table(tmp_path):
     colliding.write_text(text + '\n[motion]\nframes = 6\nto = "folded"\nalpha_max_deg = 88.0\n')
     result = runner.invoke(main, ["check", str(colliding)])
     assert result.exit_code == 1 and "collide" in result.output
+
+
+def _glb_frames(path):
+    """Every frame of an animated GLB as (3D mm, 2D mm) triangle soups, read with plain numpy."""
+    data = path.read_bytes()
+    n_json = int.from_bytes(data[12:16], "little")
+    doc = json.loads(data[20:20 + n_json])
+    blob = data[20 + n_json + 8:]
+
+    def accessor(i):
+        a = doc["accessors"][i]
+        v = doc["bufferViews"][a["bufferView"]]
+        width = {"SCALAR": 1, "VEC2": 2, "VEC3": 3}[a["type"]]
+        arr = np.frombuffer(blob, dtype="<f4", count=a["count"] * width, offset=v["byteOffset"])
+        return arr.reshape(a["count"], width).astype(float)
+
+    box = doc["asset"]["extras"]["curvedfold"]
+
+    def to_mm(uv):
+        return np.c_[box["xmin"] + uv[:, 0] * box["width"], box["ymin"] + (1 - uv[:, 1]) * box["height"]]
+
+    prim = doc["meshes"][0]["primitives"][0]
+    pos, tex = accessor(prim["attributes"]["POSITION"]), accessor(prim["attributes"]["TEXCOORD_0"])
+    frames = [(pos * 1e3, to_mm(tex))]
+    for t in prim.get("targets", []):
+        frames.append(((pos + accessor(t["POSITION"])) * 1e3, to_mm(tex + accessor(t["TEXCOORD_0"]))))
+    return frames
+
+
+def test_every_glb_frame_is_isometric_to_its_own_pattern(tmp_path):
+    motion = model_of(samples=100).motion(frames=12)
+    assert motion.constant_topology
+    path = export(motion, tmp_path / "m.motion.glb")
+    frames = _glb_frames(path)
+    assert len(frames) == 12
+    for f, (p3, p2) in enumerate(frames):
+        tri3, tri2 = p3.reshape(-1, 3, 3), p2.reshape(-1, 3, 2)
+        for i, j in ((0, 1), (1, 2), (0, 2)):
+            d3 = np.linalg.norm(tri3[:, i] - tri3[:, j], axis=1)
+            d2 = np.linalg.norm(tri2[:, i] - tri2[:, j], axis=1)
+            assert np.abs(d3 - d2).max() < 2e-4, f  # float32 in the file
+        np.testing.assert_allclose(p2, motion.mesh(f).vertices_2d[motion.mesh(f).triangles].reshape(-1, 2),
+                                   atol=1e-4)

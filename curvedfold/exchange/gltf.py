@@ -3,7 +3,10 @@
 Each face's vertices are written once per face so that the normals stay
 flat across the crease and the rulings. TEXCOORD_0 is the crease pattern
 normalised to the paper's bounding box with v flipped, ``(u, 1 - v)``,
-because glTF puts the texture origin at the top-left. Units are metres in
+because glTF puts the texture origin at the top-left; ``asset.extras.curvedfold``
+gives the box, so the pattern in mm can be read back (and each frame of a
+morphing animation carries its own pattern as TEXCOORD_0 deltas: the rulings
+move). Units are metres in
 glTF; positions are written in metres (mm / 1000) as the specification asks.
 The material is double-sided (a sheet has two faces).
 """
@@ -77,9 +80,16 @@ def glb(doc: dict, blob: bytes) -> bytes:
             + struct.pack("<I4s", len(bin_), b"BIN\0") + bin_)
 
 
-def base_document(name: str) -> dict:
+def base_document(name: str, paper=None) -> dict:
+    asset = {"version": "2.0", "generator": "curvedfold"}
+    if paper is not None:  # how to turn TEXCOORD_0 back into the crease pattern in mm
+        xmin, ymin, xmax, ymax = paper.bounds
+        asset["extras"] = {"curvedfold": {
+            "texcoord_0": "crease pattern: x = xmin + u * width, y = ymin + (1 - v) * height (mm)",
+            "xmin": xmin, "ymin": ymin, "width": xmax - xmin, "height": ymax - ymin,
+            "position_unit": "m"}}
     return {
-        "asset": {"version": "2.0", "generator": "curvedfold"},
+        "asset": asset,
         "scene": 0,
         "scenes": [{"name": name, "nodes": [0]}],
         "materials": [{"name": "paper", "doubleSided": True,
@@ -101,7 +111,7 @@ def to_bytes(model) -> bytes:
     a_idx = b.add(np.arange(len(pos), dtype=np.uint32), "SCALAR", target=_ELEMENT_ARRAY_BUFFER,
                   minmax=True)
     name = model_name(model)
-    doc = base_document(name)
+    doc = base_document(name, model.paper)
     doc["nodes"] = [{"name": name, "mesh": 0}]
     doc["meshes"] = [{"name": name, "primitives": [{
         "attributes": {"POSITION": a_pos, "NORMAL": a_nor, "TEXCOORD_0": a_tex},
@@ -121,7 +131,7 @@ def motion_to_bytes(motion) -> bytes:
     fps = 24.0
     times = np.arange(len(meshes), dtype=float) / fps
     name = model_name(motion)
-    doc = base_document(name)
+    doc = base_document(name, motion.paper)
     b = _Builder()
 
     def soup(mesh):
@@ -138,7 +148,8 @@ def motion_to_bytes(motion) -> bytes:
         for mesh in meshes[1:]:
             pos, nor, tex = soup(mesh)
             targets.append({"POSITION": b.add(pos - base_pos, "VEC3", target=_ARRAY_BUFFER, minmax=True),
-                            "NORMAL": b.add(nor - base_nor, "VEC3", target=_ARRAY_BUFFER)})
+                            "NORMAL": b.add(nor - base_nor, "VEC3", target=_ARRAY_BUFFER),
+                            "TEXCOORD_0": b.add(tex - base_tex, "VEC2", target=_ARRAY_BUFFER)})
         n_t = len(targets)
         weights = np.zeros((len(meshes), n_t))
         weights[np.arange(1, len(meshes)), np.arange(n_t)] = 1.0  # frame 0 is the base
