@@ -93,6 +93,50 @@ def motion_by_static_builds(frames, samples):
     return out
 
 
+def batch_throughput(n_designs: int, jobs: int, formats, folder: Path) -> float:
+    """Designs per second of curvedfold.batch.run over bundled-style specs."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from curvedfold import batch
+
+    text = (Path(cf.__file__).parent / "examples" / "one-crease.toml").read_text()
+    specs = []
+    for i in range(n_designs):
+        p = folder / f"d{i:04d}.toml"
+        p.write_text(text.replace('name = "one-crease"', f'name = "d{i:04d}"')
+                     .replace("alpha_deg = [30.0, 32.0, 34.0, 36.0]",
+                              f"alpha_deg = [30.0, {31 + (i % 7) * 0.3:.2f}, 34.0, 36.0]"))
+        specs.append(p)
+    out = folder / f"out-{jobs}-{len(formats)}"
+    t = time.perf_counter()
+    if jobs > 1:
+        with ProcessPoolExecutor(jobs) as pool:
+            batch.run(specs, out, formats=formats, executor=pool, overwrite=True, chunk=10)
+    else:
+        batch.run(specs, out, formats=formats, overwrite=True)
+    return n_designs / (time.perf_counter() - t)
+
+
+def sweep_rates(n_alpha: int, n_tau: int) -> tuple[float, float]:
+    """Seconds for a sweep through the batch axis, and one model at a time."""
+    import tomllib
+
+    from curvedfold import batch
+    from curvedfold.spec import spec_from_dict
+
+    data = tomllib.loads((Path(cf.__file__).parent / "examples" / "one-crease.toml").read_text())
+    sets = [("crease[0].alpha_deg[1]", list(np.linspace(28, 36, n_alpha))),
+            ("crease[0].tau[2]", list(np.linspace(-0.001, 0.001, n_tau)))]
+    grid = batch.sweep_grid(data, sets, base="s")
+    t = time.perf_counter()
+    batch.sweep_reports(data, grid)
+    chunked = time.perf_counter() - t
+    t = time.perf_counter()
+    for _, d, _ in grid:
+        spec_from_dict(d).model().report()
+    return chunked, time.perf_counter() - t
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
@@ -122,6 +166,22 @@ def main(argv=None) -> int:
     rows.append(("self-collision check of one N=100 frame", median_ms(lambda: self_intersections(mesh), rep),
                  float("nan")))
 
+    import subprocess
+    import tempfile
+
+    start = [subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True)
+             for _ in range(1)]
+    times = []
+    for _ in range(3 if args.quick else 7):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True, check=True)
+        times.append(time.perf_counter() - t)
+    n_batch = 40 if args.quick else 200
+    with tempfile.TemporaryDirectory() as tmp:
+        rates = {(j, f): batch_throughput(n_batch, j, fm, Path(tmp))
+                 for j in (1, 2) for f, fm in (("report", []), ("all", ["obj", "glb", "svg", "fold", "json"]))}
+    chunked, single = sweep_rates(10 if args.quick else 40, 10 if args.quick else 25)
+
     # agreement check: the baseline computes the same figures
     r, b = full_build(100), baseline(100)
     print(f"curvedfold {cf.__version__}, Python {platform.python_version()}, numpy {np.__version__},"
@@ -131,6 +191,17 @@ def main(argv=None) -> int:
     width = max(len(r[0]) for r in rows)
     print(f"{'case'.ljust(width)}  {'library [ms]':>13}  {'baseline [ms]':>13}  {'speed-up':>9}")
     print("(for the exact rows the baseline column is the analytic build: a ratio below 1 is its cost)")
+    print()
+    print(f"curvedfold --help (python -m curvedfold.cli --help, whole process): median "
+          f"{1e3 * statistics.median(times):.0f} ms")
+    for f in ("report", "all"):
+        print(f"batch of {n_batch} one-crease designs, {'report only' if f == 'report' else 'all exports'}:"
+              f" -j 1 {rates[1, f]:.0f} designs/s, -j 2 {rates[2, f]:.0f} designs/s"
+              f" ({rates[2, f] / rates[1, f]:.2f}x)")
+    n_sweep = (10 * 10) if args.quick else (40 * 25)
+    print(f"sweep of {n_sweep} designs over crease[0] control values: batch axis {chunked:.2f} s,"
+          f" one model at a time {single:.2f} s ({single / chunked:.1f}x)")
+    print()
     for name, lib, base in rows:
         if np.isnan(base):
             print(f"{name.ljust(width)}  {lib:>13.3f}  {'-':>13}  {'-':>9}")

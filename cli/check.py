@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import time
+from pathlib import Path
 
 import click
 
@@ -13,16 +15,22 @@ from ._common import (library_errors, load_spec_file, method_option, motion_coll
 @click.command("check")
 @specs_argument
 @click.option("--json", "as_json", is_flag=True, help="Print the reports as one JSON list.")
+@click.option("--junit", "junit", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also write a JUnit XML report (one test case per design) to this file.")
 @method_option
-def command(specs, as_json, method):
+def command(specs, as_json, junit, method):
     """Print each SPEC's developability table; exit 0 when every tolerance
     holds and no faces pass through each other, 1 when one does not, 2 when a
     spec is invalid or unreadable. A spec with a [motion] table is checked on
     every frame of its motion too."""
     status = 0
     reports = []
+    cases = []
     with progress(specs, "checking") as bar:
         for path in bar:
+            t0 = time.perf_counter()
+            case = {"name": path.name.split(".")[0], "file": str(path)}
+            cases.append(case)
             try:
                 spec = load_spec_file(path, method)
                 with library_errors():
@@ -33,10 +41,13 @@ def command(specs, as_json, method):
             except click.ClickException as err:
                 say(f"error: {err.format_message()}")
                 status = max(status, err.exit_code)
+                case.update(error=err.format_message(), seconds=time.perf_counter() - t0)
                 continue
+            case["name"] = report.name
             reports.append(report)
             if not as_json:
                 click.echo(report.to_text())
+            failures = list(report.failures)
             if not report.ok:
                 say(f"{path}: FAIL: " + "; ".join(report.failures))
                 status = max(status, 1)
@@ -48,9 +59,19 @@ def command(specs, as_json, method):
                     click.echo(line)
                 if not motion.summary()["ok"]:
                     bad = [i for i, r in enumerate(motion.frame_rows()) if not r["ok"] or r["collisions"]]
-                    say(f"{path}: FAIL: motion frames {bad[:10]}{' ...' if len(bad) > 10 else ''}"
-                        " break a tolerance or collide")
+                    message = (f"motion frames {bad[:10]}{' ...' if len(bad) > 10 else ''}"
+                               " break a tolerance or collide")
+                    say(f"{path}: FAIL: {message}")
+                    failures.append(message)
                     status = max(status, 1)
+            case["seconds"] = time.perf_counter() - t0
+            if failures:
+                case["failure"] = "\n".join(failures) + "\n\n" + report.to_text()
     if as_json:
         click.echo(json.dumps([r.to_dict() for r in reports], indent=2, allow_nan=False))
+    if junit is not None:
+        from curvedfold.exchange import write_atomic
+        from curvedfold.exchange.report import junit_bytes
+
+        write_atomic(junit, junit_bytes(cases))
     raise SystemExit(status)

@@ -31,18 +31,28 @@ the mirror image through z = 0 (its 3D torsion is ``-tau``).
 
 __version__ = "0.1.0"
 
-from .crease import Crease
-from .developability import DevelopabilityReport, Tolerance
-from .errors import CurvedFoldError, ExportError, GeometryError, SpecError
-from .exchange import export, to_bytes
-from .mesh import Mesh
-from .model import FoldModel
-from .paper import Paper
-from .rulings import Ruling
-from .spec import Spec, load_spec, read_spec, spec_from_dict
+# Names are imported on first use (PEP 562), so that `import curvedfold.cli` and
+# `curvedfold --help` do not pay for numpy, scipy and shapely.
+_EXPORTS = {
+    "Crease": "crease", "Ruling": "rulings", "FoldModel": "model", "Paper": "paper",
+    "Mesh": "mesh", "Tolerance": "developability", "DevelopabilityReport": "developability",
+    "FoldMotion": "motion", "Spec": "spec", "load_spec": "spec", "read_spec": "spec",
+    "spec_from_dict": "spec", "export": "exchange", "to_bytes": "exchange",
+    "CurvedFoldError": "errors", "SpecError": "errors", "GeometryError": "errors",
+    "ExportError": "errors",
+}
+__all__ = [*_EXPORTS, "__version__"]
 
-__all__ = [
-    "Crease", "Ruling", "FoldModel", "Paper", "Mesh", "Tolerance", "DevelopabilityReport",
-    "Spec", "load_spec", "read_spec", "spec_from_dict", "export", "to_bytes",
-    "CurvedFoldError", "SpecError", "GeometryError", "ExportError", "__version__",
-]
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        from importlib import import_module
+
+        value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'curvedfold' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -8,7 +8,8 @@
   vertices of every face (all edges and diagonals: for a quad six distances,
   which fix it up to a rigid motion; corner polygons included);
 * ruling crossings (7.1): pairs of rulings of one side that cross in 2D, and
-  the non-injective area: the area the faces of a side cover more than once.
+  the non-injective area Cost_A of (7.1): for every two neighbouring rulings
+  that cross at I, the area of the triangle I Y_i Y_i+1 of their ends.
 
 A model whose 3D shape is consistent but is not the fold of its own crease
 pattern (a wrong sign of tau or alpha') keeps a small angle-sum error; only
@@ -33,7 +34,6 @@ __all__ = [
     "angle_sum_errors",
     "face_flatness",
     "face_isometry",
-    "overlap_area",
 ]
 
 
@@ -109,17 +109,6 @@ def face_isometry(mesh: Mesh) -> np.ndarray:
     return out
 
 
-def overlap_area(mesh: Mesh, side: str) -> float:
-    """Area of the 2D pattern that the faces of ``side`` cover more than once, mm^2."""
-    import shapely
-
-    polys = [shapely.Polygon(mesh.vertices_2d[f]) for f, s in zip(mesh.faces, mesh.face_side)
-             if s == side]
-    polys = [p if p.is_valid else p.buffer(0) for p in polys]
-    total = sum(p.area for p in polys)
-    return float(max(total - shapely.union_all(polys).area, 0.0))
-
-
 def _gather(v: np.ndarray, slots: np.ndarray) -> np.ndarray:
     """``v[..., slots, :]`` for a slot array of any shape."""
     return np.take(v, slots, axis=-2)
@@ -138,6 +127,29 @@ def _angle(u: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 _PAIRS = np.array([(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
+
+
+def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
+    """Cost_A (7.1): the areas of the triangles I Y_i Y_i+1 of neighbouring rulings that
+    cross at I, summed over both sides, (...)."""
+    o0, o1 = P2[..., None, :-1, :], P2[..., None, 1:, :]
+    y0, y1 = Q2[..., :-1, :], Q2[..., 1:, :]
+    d0, d1 = y0 - o0, y1 - o1
+
+    def cr(a, b):
+        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+    den = cr(d0, d1)
+    w = o1 - o0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = cr(w, d1) / den
+        u = cr(w, d0) / den
+    p = np.arange(st.n_path - 1)
+    spokes = (p > st.a[..., None]) & (p + 1 < st.b[..., None] + 2)  # both are rulings
+    hit = spokes[..., None, :] & (np.abs(den) > 1e-300) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
+    i = o0 + np.where(hit, t, 0.0)[..., None] * d0
+    area = 0.5 * np.abs(cr(y0 - i, y1 - i))
+    return np.where(hit, area, 0.0).sum(axis=(-2, -1))
 
 
 def strip_figures(st: Strips) -> dict[str, np.ndarray]:
@@ -234,6 +246,7 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
 
     sides = np.arange(2)
     ang_avg, ang_max = mean_max(ang, interior)
+    cost_a = _cost_a(st, P2, Q2)
     fl_avg, _ = mean_max(face_flat, between)
     left_avg, left_max = mean_max(face_flat, between & (sides == 0)[:, None])
     right_avg, right_max = mean_max(face_flat, between & (sides == 1)[:, None])
@@ -246,6 +259,7 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
         "flatness_right_avg": right_avg, "flatness_right_max": right_max,
         "isometry_max": face_iso.max(axis=(-2, -1)),
         "crossings": st.crossings,
+        "crossing_area": cost_a,
         "rulings_across_crease": st.stray,
         "alpha_min_deg": np.degrees(np.where(on, st.alpha, np.inf).min(-1)),
         "alpha_max_deg": np.degrees(np.where(on, st.alpha, -np.inf).max(-1)),
@@ -288,11 +302,11 @@ class DevelopabilityReport:
 
     @classmethod
     def from_figures(cls, figures: dict, index=(), *, name: str, samples: int, faces: int,
-                     vertices: int, crossing_area: float, tolerance: Tolerance):
+                     vertices: int, tolerance: Tolerance):
         """The report of member ``index`` of :func:`strip_figures`' arrays."""
         get = {k: v[index] for k, v in figures.items()}
         extra = {k: float(get.pop(k)) for k in ("exact_deviation_mm", "exact_margin") if k in get}
-        return cls(name=name, samples=samples, crossing_area=crossing_area, faces=faces,
+        return cls(name=name, samples=samples, faces=faces,
                    vertices=vertices, tolerance=tolerance,
                    crossings=int(get.pop("crossings")),
                    rulings_across_crease=int(get.pop("rulings_across_crease")),
@@ -357,7 +371,7 @@ class DevelopabilityReport:
             *([("exact: distance to analytic [mm]", f"{self.exact_deviation_mm:.3e}", "", ""),
                ("exact: smallest cone margin", f"{self.exact_margin:.3e}", "", "")]
               if self.exact_deviation_mm is not None else []),
-            ("non-injective area [mm^2]", f"{self.crossing_area:.3e}", "", ""),
+            ("non-injective area, Cost_A (7.1) [mm^2]", f"{self.crossing_area:.3e}", "", ""),
             ("alpha min / max [deg]", f"{self.alpha_min_deg:.3f} / {self.alpha_max_deg:.3f}", "", ""),
         ]
 

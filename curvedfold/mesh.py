@@ -80,8 +80,36 @@ class Mesh:
 
     @cached_property
     def triangles(self) -> np.ndarray:
-        """Triangulation (T, 3) of every face (ear clipping in 2D), counter-clockwise."""
-        return triangulate(self.vertices_2d, self.faces)
+        """Triangulation (T, 3) of every face, counter-clockwise, in face order.
+
+        Quads are split along the diagonal that keeps both triangles
+        counter-clockwise in 2D; larger polygons by ear clipping.
+        """
+        sizes = self.face_sizes
+        out = np.zeros((int(np.maximum(sizes - 2, 0).sum()), 3), dtype=np.int64)
+        start = np.r_[0, np.cumsum(np.maximum(sizes - 2, 0))[:-1]]
+        o = self.face_offsets
+        tri = sizes == 3
+        out[start[tri]] = self.face_indices[o[:-1][tri, None] + np.arange(3)]
+        quad = np.flatnonzero(sizes == 4)
+        if quad.size:
+            q = self.face_indices[o[:-1][quad, None] + np.arange(4)]
+            p = self.vertices_2d[q]
+
+            def area(i, j, k):
+                a, b = p[:, j] - p[:, i], p[:, k] - p[:, i]
+                return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+            use13 = (area(0, 1, 2) <= 0) | (area(0, 2, 3) <= 0)
+            first = np.where(use13[:, None], q[:, [0, 1, 3]], q[:, [0, 1, 2]])
+            second = np.where(use13[:, None], q[:, [1, 2, 3]], q[:, [0, 2, 3]])
+            out[start[quad]] = first
+            out[start[quad] + 1] = second
+        big = np.flatnonzero(sizes > 4)
+        for f in big:
+            t = triangulate(self.vertices_2d, [self.face_indices[o[f] : o[f + 1]]])
+            out[start[f] : start[f] + len(t)] = t
+        return out
 
     @cached_property
     def triangle_face(self) -> np.ndarray:

@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from .crease import Crease
-from .developability import DevelopabilityReport, Tolerance, overlap_area, strip_figures
+from .developability import DevelopabilityReport, Tolerance, strip_figures
 from .errors import GeometryError
 from .mesh import Mesh
 from .paper import Paper
@@ -183,16 +183,11 @@ class FoldModel:
         tol = tolerance or self.tolerance
         out = []
         for index in np.ndindex(*self.batch_shape):
-            crossings = int(figures["crossings"][index])
-            area = 0.0
             n_faces = 2 * int(st.b[index] - st.a[index] + 2)
             n_vertices = 3 * int(st.b[index] - st.a[index] + 1) + 2 + int((st.corner_side[index] >= 0).sum())
-            if crossings:
-                mesh = st.mesh(index)
-                area = overlap_area(mesh, "L") + overlap_area(mesh, "R")
             out.append(DevelopabilityReport.from_figures(
                 figures, index, name=self.name, samples=self.crease.samples, faces=n_faces,
-                vertices=n_vertices, crossing_area=area, tolerance=tol))
+                vertices=n_vertices, tolerance=tol))
         return out
 
     def report(self, *, tolerance: Tolerance | None = None,

@@ -26,7 +26,7 @@ from .developability import Tolerance
 from .errors import GeometryError, SpecError
 from .paper import Paper
 
-__all__ = ["Spec", "load_spec", "read_spec", "spec_from_dict", "SPEC_VERSION"]
+__all__ = ["Spec", "load_spec", "read_spec", "read_spec_data", "spec_from_dict", "SPEC_VERSION"]
 
 SPEC_VERSION = 1
 
@@ -291,6 +291,12 @@ def _spec(data: Any, source: str) -> Spec:
 
 def read_spec(path: str | Path) -> Spec:
     """Read and check a ``.toml`` or ``.json`` spec file."""
+    data, source = read_spec_data(path)
+    return spec_from_dict(data, source=source)
+
+
+def read_spec_data(path: str | Path) -> tuple[Any, str]:
+    """The parsed but unchecked contents of a spec file, and its name for messages."""
     path = Path(path)
     source = str(path)
     try:
@@ -316,7 +322,7 @@ def read_spec(path: str | Path) -> Spec:
                         source=source) from None
     except tomllib.TOMLDecodeError as err:
         raise SpecError(f"invalid TOML: {err}", source=source) from None
-    return spec_from_dict(data, source=source)
+    return data, source
 
 
 def load_spec(path: str | Path):

@@ -44,7 +44,7 @@ def to_bytes(obj, fmt: str) -> bytes:
 def write_atomic(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=PARTIAL_SUFFIX)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -56,6 +56,30 @@ def write_atomic(path: str | Path, data: bytes) -> None:
         except OSError:
             pass
         raise
+
+
+PARTIAL_SUFFIX = ".part"
+
+
+def remove_partial_files(folder: str | Path) -> list[Path]:
+    """Delete temporary files that an interrupted :func:`write_atomic` left in ``folder``."""
+    removed = []
+    for p in Path(folder).glob(f".*{PARTIAL_SUFFIX}"):
+        try:
+            p.unlink()
+            removed.append(p)
+        except OSError:
+            pass
+    return removed
+
+
+def up_to_date(targets, source: str | Path) -> bool:
+    """All ``targets`` exist and are newer than ``source``."""
+    try:
+        t0 = Path(source).stat().st_mtime_ns
+        return all(Path(t).stat().st_mtime_ns >= t0 for t in targets)
+    except OSError:
+        return False
 
 
 def _umask() -> int:

@@ -10,6 +10,8 @@ millimetre. The drawing is the sheet seen from the top (+y up on the page).
 
 from __future__ import annotations
 
+from xml.sax.saxutils import escape
+
 import numpy as np
 import svgwrite
 
@@ -24,20 +26,33 @@ STROKE_WIDTH = 2.0  # user units (0.2 mm)
 FILM_COLOURS = {"B": "#000000", "M": "#FF0000", "V": "#0000FF", "C": "#00FF00", "F": "#B8960B"}
 
 
-def _lines(dwg, mesh, transform, width, colours=COLOURS, opacity=True):
-    """Line elements of a mesh's edges, grouped by assignment."""
-    groups = {}
-    p = transform(mesh.vertices_2d)
+def _lines(mesh, transform, width, colours=COLOURS, opacity=True) -> str:
+    """``<g>`` groups of ``<line>`` elements of a mesh's edges, one group per assignment.
+
+    Written as text: thousands of lines through svgwrite's element objects cost
+    more than the whole model."""
+    p = np.round(transform(mesh.vertices_2d), 4)
+    out = []
     for key, label in (("F", "rulings"), ("B", "outline"), ("M", "mountain"), ("V", "valley")):
-        groups[key] = dwg.g(class_=label, fill="none", stroke=colours[key], stroke_width=width,
-                            stroke_linecap="round")
-    for (a, b), assign, angle in zip(mesh.edges, mesh.edge_assignment, mesh.edge_fold_angle):
-        attrs = {}
-        if opacity and assign in ("M", "V"):
-            attrs["stroke_opacity"] = f"{min(abs(angle) / 180.0, 1.0):.6g}"
-        groups[assign].add(dwg.line(start=(round(float(p[a, 0]), 4), round(float(p[a, 1]), 4)),
-                                    end=(round(float(p[b, 0]), 4), round(float(p[b, 1]), 4)), **attrs))
-    return list(groups.values())
+        sel = np.flatnonzero(mesh.edge_assignment == key)
+        out.append(f'<g class="{label}" fill="none" stroke="{colours[key]}" stroke-width="{width:g}" '
+                   'stroke-linecap="round">')
+        for e in sel:
+            a, b = mesh.edges[e]
+            extra = ""
+            if opacity and key in "MV":
+                extra = f' stroke-opacity="{min(abs(mesh.edge_fold_angle[e]) / 180.0, 1.0):.6g}"'
+            out.append(f'<line x1="{p[a, 0]:.4f}" y1="{p[a, 1]:.4f}" x2="{p[b, 0]:.4f}" y2="{p[b, 1]:.4f}"{extra}/>')
+        out.append("</g>")
+    return "\n".join(out)
+
+
+def _document(width_mm: float, height_mm: float, title: str, desc: str, body: str) -> bytes:
+    s = UNITS_PER_MM
+    return (f'<?xml version="1.0" encoding="utf-8" ?>\n'
+            f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{width_mm:g}mm" '
+            f'height="{height_mm:g}mm" viewBox="0 0 {width_mm * s:.6g} {height_mm * s:.6g}">\n'
+            f"<title>{escape(title)}</title><desc>{escape(desc)}</desc>\n{body}\n</svg>\n").encode()
 
 
 def filmstrip(motion, *, columns: int = 5, gap_mm: float = 10.0) -> bytes:
@@ -51,23 +66,20 @@ def filmstrip(motion, *, columns: int = 5, gap_mm: float = 10.0) -> bytes:
     cell_w, cell_h = w + gap_mm, h + gap_mm + label_mm
     total_w, total_h = cols * cell_w - gap_mm, rows * cell_h - gap_mm
     s = UNITS_PER_MM
-    dwg = svgwrite.Drawing(size=(f"{total_w:g}mm", f"{total_h:g}mm"), profile="full",
-                           viewBox=f"0 0 {total_w * s:.6g} {total_h * s:.6g}")
-    dwg.set_desc(title=f"{model_name(motion)} motion", desc="crease pattern and rulings per frame")
+    body = []
     for f, (mesh, report) in enumerate(zip(meshes, motion.reports())):
         ox, oy = (f % cols) * cell_w, (f // cols) * cell_h
 
         def transform(v, ox=ox, oy=oy):
             return np.c_[(v[:, 0] - xmin + ox) * s, (ymax - v[:, 1] + oy + label_mm) * s]
 
-        frame = dwg.g(id=f"frame{f}")
-        frame.add(dwg.text(f"frame {f}: alpha {report.alpha_min_deg:.1f}-{report.alpha_max_deg:.1f} deg",
-                           insert=(ox * s, (oy + label_mm * 0.7) * s), font_size=f"{5 * s:g}",
-                           font_family="sans-serif", fill="#000000"))
-        for g in _lines(dwg, mesh, transform, STROKE_WIDTH, FILM_COLOURS, opacity=False):
-            frame.add(g)
-        dwg.add(frame)
-    return dwg.tostring().encode()
+        label = f"frame {f}: alpha {report.alpha_min_deg:.1f}-{report.alpha_max_deg:.1f} deg"
+        body.append(f'<g id="frame{f}"><text x="{ox * s:g}" y="{(oy + label_mm * 0.7) * s:g}" '
+                    f'font-size="{5 * s:g}" font-family="sans-serif" fill="#000000">{escape(label)}</text>')
+        body.append(_lines(mesh, transform, STROKE_WIDTH, FILM_COLOURS, opacity=False))
+        body.append("</g>")
+    return _document(total_w, total_h, f"{model_name(motion)} motion",
+                     "crease pattern and rulings per frame", "\n".join(body))
 
 
 def to_bytes(model) -> bytes:
@@ -75,15 +87,65 @@ def to_bytes(model) -> bytes:
         return filmstrip(model)
     mesh = finite_mesh(model)
     xmin, ymin, xmax, ymax = model.paper.bounds
-    w, h = xmax - xmin, ymax - ymin
     s = UNITS_PER_MM
-    dwg = svgwrite.Drawing(size=(f"{w:g}mm", f"{h:g}mm"), profile="full",
-                           viewBox=f"0 0 {w * s:.6g} {h * s:.6g}")
-    dwg.set_desc(title=model_name(model), desc="curvedfold crease pattern; 10 user units per mm")
 
     def transform(v):
         return np.c_[(v[:, 0] - xmin) * s, (ymax - v[:, 1]) * s]
 
-    for g in _lines(dwg, mesh, transform, STROKE_WIDTH):
-        dwg.add(g)
+    return _document(xmax - xmin, ymax - ymin, model_name(model),
+                     "curvedfold crease pattern; 10 user units per mm",
+                     _lines(mesh, transform, STROKE_WIDTH))
+
+
+PALETTE = ("#1f5fbf", "#d95f02", "#1b9e77", "#7570b3", "#e7298a", "#66a61e", "#e6ab02",
+           "#a6761d", "#666666", "#000000")
+
+
+def plot(series, *, xlabel: str, ylabel: str, title: str = "") -> bytes:
+    """Line plot (SVG) of ``series``: a list of ``(label, xs, ys)``; for sweep summaries."""
+    series = [(lab, np.asarray(x, dtype=float), np.asarray(y, dtype=float)) for lab, x, y in series]
+    w, h, m, legend = 860.0, 440.0, 70.0, 220.0
+    dwg = svgwrite.Drawing(debug=False, size=(f"{w:g}px", f"{h:g}px"), profile="full", viewBox=f"0 0 {w:g} {h:g}")
+    dwg.add(dwg.rect((0, 0), (w, h), fill="#ffffff"))
+    allx = np.concatenate([x[np.isfinite(x) & np.isfinite(y)] for _, x, y in series] or [np.zeros(0)])
+    ally = np.concatenate([y[np.isfinite(x) & np.isfinite(y)] for _, x, y in series] or [np.zeros(0)])
+    x0, x1 = (float(allx.min()), float(allx.max())) if allx.size else (0.0, 1.0)
+    y0, y1 = (float(ally.min()), float(ally.max())) if ally.size else (0.0, 1.0)
+    x1 = x1 if x1 > x0 else x0 + 1.0
+    y1 = y1 if y1 > y0 else y0 + 1.0
+
+    def px(x):
+        return m + (x - x0) / (x1 - x0) * (w - legend - 1.5 * m)
+
+    def py(y):
+        return h - m - (y - y0) / (y1 - y0) * (h - 1.7 * m)
+
+    axes = dwg.g(stroke="#000000", stroke_width=1, fill="none")
+    axes.add(dwg.line((m, h - m), (w - legend - 0.3 * m, h - m)))
+    axes.add(dwg.line((m, h - m), (m, 0.7 * m)))
+    dwg.add(axes)
+    text = dwg.g(font_family="sans-serif", font_size="12px", fill="#000000")
+    for v in np.linspace(x0, x1, 5):
+        text.add(dwg.text(f"{v:.4g}", insert=(px(v) - 14, h - m + 18)))
+    for v in np.linspace(y0, y1, 5):
+        text.add(dwg.text(f"{v:.3g}", insert=(4, py(v) + 4)))
+    text.add(dwg.text(xlabel, insert=(w / 2 - 80, h - 18)))
+    text.add(dwg.text(ylabel, insert=(m, 0.5 * m)))
+    if title:
+        text.add(dwg.text(title, insert=(m, 18)))
+    dwg.add(text)
+    for k, (label, xs, ys) in enumerate(series):
+        colour = PALETTE[k % len(PALETTE)]
+        ok = np.isfinite(xs) & np.isfinite(ys)
+        order = np.argsort(xs[ok], kind="stable")
+        pts = [(round(px(x), 3), round(py(y), 3)) for x, y in zip(xs[ok][order], ys[ok][order])]
+        group = dwg.g(class_="series", fill=colour, stroke=colour)
+        if len(pts) > 1:
+            group.add(dwg.polyline(pts, stroke_width=1.5, fill="none"))
+        for p_ in pts:
+            group.add(dwg.circle(p_, r=3))
+        if label:
+            group.add(dwg.text(label, insert=(w - legend + 10, 0.8 * m + 16 * k), font_family="sans-serif",
+                               font_size="11px", stroke="none"))
+        dwg.add(group)
     return dwg.tostring().encode()

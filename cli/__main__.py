@@ -1,0 +1,5 @@
+"""python -m curvedfold.cli"""
+
+from . import main
+
+main()

@@ -1,0 +1,294 @@
+"""Batch generation and parameter sweeps on any concurrent.futures-style executor.
+
+:func:`run` builds many specs; each job reads its spec, builds the model,
+writes the chosen outputs atomically and returns one summary row, so a
+failing or invalid spec never stops the others. Jobs go to ``executor.submit``
+(a ``ProcessPoolExecutor``, a ``dask.distributed.Client``, or anything with the
+same ``submit`` / ``result`` protocol); without one they run in this process.
+A design whose outputs all exist and are newer than its spec is skipped
+(its row is still computed, nothing is written) unless ``overwrite``.
+
+:func:`sweep_grid` expands ``--set PATH=start:stop:step`` (or ``a,b,c``) over a
+spec into one design per combination; :func:`sweep_reports` computes the
+reports of a sweep over one crease's control values through the leading
+batch axis, in chunks, instead of one model at a time.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from .errors import CurvedFoldError, SpecError
+
+__all__ = ["Row", "run", "build_job", "parse_set", "sweep_grid", "sweep_reports", "SUMMARY_FIELDS"]
+
+#: columns of the summary table
+SUMMARY_FIELDS = ("design", "status", "ok", "angle_sum_max", "flatness_max", "isometry_max",
+                  "crossings", "seconds", "error", "spec")
+
+#: output name -> file suffix (as `curvedfold build`)
+OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
+
+
+@dataclass
+class Row:
+    """One design's line in the summary. ``status``: built, skipped, failed (a
+    tolerance broke), error (could not be built) or invalid (bad spec)."""
+
+    design: str
+    status: str
+    ok: bool | None = None
+    angle_sum_max: float | None = None
+    flatness_max: float | None = None
+    isometry_max: float | None = None
+    crossings: int | None = None
+    seconds: float = 0.0
+    error: str = ""
+    spec: str = ""
+
+    def as_dict(self) -> dict:
+        return {f: getattr(self, f) for f in SUMMARY_FIELDS}
+
+
+def _targets(out_dir: Path, name: str, formats: Sequence[str]) -> list[Path]:
+    return [out_dir / f"{name}{OUTPUTS[f]}" for f in formats]
+
+
+def build_job(spec: str | dict, out_dir: str | None, formats: Sequence[str] = (),
+              overwrite: bool = False, name: str | None = None) -> dict:
+    """Build one design and write its outputs; returns its summary row as a dict.
+
+    ``spec`` is a path or an already parsed spec mapping (then ``name`` names
+    it). Never raises for a bad design: the row says what went wrong.
+    """
+    from .exchange import format_for, to_bytes, up_to_date, write_atomic
+    from .spec import read_spec, spec_from_dict
+
+    t0 = time.perf_counter()
+    source = spec if isinstance(spec, str) else f"<{name}>"
+    row = Row(design=name or Path(source).name.split(".")[0], status="error", spec=source)
+    try:
+        parsed = read_spec(spec) if isinstance(spec, str) else spec_from_dict(spec, source=source)
+        if name:
+            parsed = _renamed(parsed, name)
+        row.design = parsed.name
+        model = parsed.model()
+        report = model.report()
+        targets = _targets(Path(out_dir), parsed.name, formats) if out_dir else []
+        fresh = targets and not overwrite and isinstance(spec, str) and up_to_date(targets, spec)
+        if targets and not fresh:
+            blobs = [to_bytes(model, format_for(t)) for t in targets]
+            for t, blob in zip(targets, blobs):
+                write_atomic(t, blob)
+        row.status = "skipped" if fresh else "built" if report.ok else "failed"
+        row.ok = report.ok
+        row.angle_sum_max, row.flatness_max = report.angle_sum_max, report.flatness_max
+        row.isometry_max, row.crossings = report.isometry_max, report.crossings
+        if not report.ok:
+            row.error = "; ".join(report.failures)
+    except SpecError as err:
+        row.status, row.error = "invalid", str(err)
+    except CurvedFoldError as err:
+        row.status, row.error = "error", f"{source}: {err}"
+    row.seconds = time.perf_counter() - t0
+    return row.as_dict()
+
+
+def _renamed(spec, name):
+    from dataclasses import replace
+
+    return replace(spec, name=name)
+
+
+def _chunk_job(jobs: list[tuple]) -> list[dict]:
+    return [build_job(*job) for job in jobs]
+
+
+def run(specs: Iterable, out_dir: str | Path | None, *, formats: Sequence[str] = tuple(OUTPUTS),
+        executor=None, overwrite: bool = False, chunk: int = 8,
+        progress: Callable[[int], None] | None = None) -> list[Row]:
+    """Build every spec (paths, or ``(name, mapping)`` pairs); rows in input order.
+
+    ``executor``: anything with ``submit(fn, *args)`` returning futures with
+    ``result()`` (concurrent.futures executors, a dask ``Client``). Jobs are
+    sent in chunks of ``chunk`` designs; ``progress(n)`` is called as n more finish.
+    """
+    from .exchange import remove_partial_files
+
+    if out_dir is not None:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        remove_partial_files(out_dir)
+    jobs = []
+    for s in specs:
+        if isinstance(s, tuple):
+            jobs.append((s[1], str(out_dir) if out_dir else None, tuple(formats), overwrite, s[0]))
+        else:
+            jobs.append((str(s), str(out_dir) if out_dir else None, tuple(formats), overwrite, None))
+    chunks = [jobs[i : i + chunk] for i in range(0, len(jobs), max(1, chunk))]
+    results: list[list[dict]] = [None] * len(chunks)  # type: ignore[list-item]
+    if executor is None:
+        for i, c in enumerate(chunks):
+            results[i] = _chunk_job(c)
+            if progress:
+                progress(len(c))
+    else:
+        futures = [executor.submit(_chunk_job, c) for c in chunks]
+        pending = dict(enumerate(futures))
+        while pending:
+            for i in list(pending):
+                f = pending[i]
+                if f.done():
+                    results[i] = f.result()
+                    del pending[i]
+                    if progress:
+                        progress(len(chunks[i]))
+            if pending:
+                time.sleep(0.002)
+    return [Row(**r) for chunk_rows in results for r in chunk_rows]
+
+
+# -- sweeps -------------------------------------------------------------------------------
+
+_PATH = re.compile(r"^[A-Za-z_][A-Za-z_0-9]*(\[\d+\])?(\.[A-Za-z_][A-Za-z_0-9]*(\[\d+\])?)*$")
+
+
+def parse_set(text: str) -> tuple[str, list[float]]:
+    """``"crease[0].alpha_deg[1]=10:80:5"`` or ``"...=10,20,40"`` -> (path, values)."""
+    if "=" not in text:
+        raise SpecError(f"expected PATH=start:stop:step or PATH=a,b,c, got {text!r}", path="--set")
+    path, _, values = text.partition("=")
+    path = path.strip()
+    if not _PATH.match(path):
+        raise SpecError(f"expected a field path such as crease[0].alpha_deg[1], got {path!r}",
+                        path="--set")
+    try:
+        if ":" in values:
+            parts = [float(v) for v in values.split(":")]
+            if len(parts) != 3 or parts[2] == 0 or (parts[1] - parts[0]) / parts[2] < 0:
+                raise ValueError
+            count = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
+            grid = [parts[0] + k * parts[2] for k in range(count)]
+        else:
+            grid = [float(v) for v in values.split(",") if v.strip()]
+    except ValueError:
+        raise SpecError(f"expected start:stop:step with a step towards stop, or a list of numbers,"
+                        f" got {values!r}", path=path) from None
+    if not grid:
+        raise SpecError("expected at least one value", path=path)
+    return path, [float(np.round(v, 12)) for v in grid]
+
+
+def _steps(path: str) -> list[str | int]:
+    out: list[str | int] = []
+    for part in path.split("."):
+        m = re.match(r"^([A-Za-z_][A-Za-z_0-9]*)(?:\[(\d+)\])?$", part)
+        out.append(m.group(1))
+        if m.group(2) is not None:
+            out.append(int(m.group(2)))
+    return out
+
+
+def set_path(data: Any, path: str, value: float) -> None:
+    """Set the numeric field at ``path`` of a spec mapping, which must exist."""
+    steps = _steps(path)
+    node = data
+    for k, step in enumerate(steps[:-1]):
+        try:
+            node = node[step]
+        except (KeyError, IndexError, TypeError):
+            raise SpecError("no such field in the spec", path=path) from None
+    last = steps[-1]
+    try:
+        old = node[last]
+    except (KeyError, IndexError, TypeError):
+        raise SpecError("no such field in the spec", path=path) from None
+    if isinstance(old, bool) or not isinstance(old, (int, float)):
+        raise SpecError(f"expected a numeric field to sweep, got {type(old).__name__}", path=path)
+    node[last] = value
+
+
+def _label(path: str, value: float) -> str:
+    short = re.sub(r"^crease\[(\d+)\]\.", r"c\1.", path)
+    short = re.sub(r"[^A-Za-z0-9]+", "", short.replace(".", "_").replace("[", "")) or "p"
+    return f"{short}={value:g}"
+
+
+def sweep_grid(data: dict, sets: Sequence[tuple[str, list[float]]], *, base: str) -> list[tuple[str, dict, dict]]:
+    """One ``(name, spec mapping, values)`` per combination of the swept values."""
+    out = []
+    paths = [p for p, _ in sets]
+    for combo in itertools.product(*[v for _, v in sets]):
+        d = copy.deepcopy(data)
+        for p, v in zip(paths, combo):
+            set_path(d, p, v)
+        name = "__".join([base] + [_label(p, v) for p, v in zip(paths, combo)])
+        d["name"] = name
+        out.append((name, d, dict(zip(paths, combo))))
+    return out
+
+
+_CONTROL = re.compile(r"^crease\[0\]\.(k2d|k|tau|alpha_deg|beta_left_deg|beta_right_deg)\[(\d+)\]$")
+
+
+def batchable(sets: Sequence[tuple[str, list[float]]]) -> bool:
+    """Whether every swept field is a control value of crease[0] (the batch axis can take it)."""
+    return all(_CONTROL.match(p) for p, _ in sets)
+
+
+def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: int = 256,
+                  source: str = "<spec>", progress: Callable[[int], None] | None = None):
+    """Reports of a sweep over crease[0]'s control values, through the batch axis.
+
+    Returns one report (or the SpecError / CurvedFoldError of that design) per
+    grid entry. A chunk in which some design is invalid falls back to one model
+    at a time, so every design gets its own report or error.
+    """
+    from .spec import spec_from_dict
+
+    base = spec_from_dict(data, source=source)
+    crease = base.creases[0]
+    out: list = []
+    for start in range(0, len(grid), chunk):
+        part = grid[start : start + chunk]
+        controls = {k: np.repeat(np.asarray(v)[None], len(part), axis=0)
+                    for k, v in crease.controls.items()}
+        for i, (_, _, values) in enumerate(part):
+            for path, value in values.items():
+                field, idx = _CONTROL.match(path).groups()
+                key = {"alpha_deg": "alpha", "beta_left_deg": "beta_left",
+                       "beta_right_deg": "beta_right"}.get(field, field)
+                if key not in controls:
+                    raise SpecError(f"mode {crease.mode!r} has no {field}", path=path)
+                if int(idx) >= controls[key].shape[-1]:
+                    raise SpecError("no such control value", path=path)
+                controls[key][i, int(idx)] = math.radians(value) if field.endswith("_deg") else value
+        try:
+            batch = base.model().replace(creases=(crease.replace(controls=controls),))
+            reports = batch.reports()
+            reports = [_renamed_report(r, name) for r, (name, _, _) in zip(reports, part)]
+        except CurvedFoldError:
+            reports = []
+            for name, d, _ in part:
+                try:
+                    reports.append(spec_from_dict(d, source=f"<{name}>").model().report())
+                except CurvedFoldError as err:
+                    reports.append(err)
+        out.extend(reports)
+        if progress:
+            progress(len(part))
+    return out
+
+
+def _renamed_report(report, name):
+    from dataclasses import replace
+
+    return replace(report, name=name)
