@@ -76,7 +76,7 @@ def looped_reports(alpha, samples):
 
 def whole_motion(frames, samples, method="analytic"):
     motion = cf.FoldModel(PAPER, (crease(samples),), method=method).motion(frames=frames, to="flat")
-    motion.meshes
+    _ = motion.meshes
     return motion.reports()
 
 
@@ -144,8 +144,8 @@ def main(argv=None) -> int:
     rep = 3 if args.quick else 31
     rows = []
     for n in (20, 100, 1000):
-        lib = median_ms(lambda: full_build(n), rep)
-        base = median_ms(lambda: baseline(n), max(3, rep // 10))
+        lib = median_ms(lambda n=n: full_build(n), rep)
+        base = median_ms(lambda n=n: baseline(n), max(3, rep // 10))
         rows.append((f"full build (crease+rulings+mesh+report), N={n}", lib, base))
     alpha, samples = batch_members(100, 100)
     lib = median_ms(lambda: batched_reports(alpha, samples), max(3, rep // 3))
@@ -156,7 +156,8 @@ def main(argv=None) -> int:
     rows.append(("motion, 100 frames x N=100: meshes + reports (vs a static build per frame)", lib, loop))
     for n in (100, 1000):
         rows.append((f"exact construction, N={n} (vs the analytic build)",
-                     median_ms(lambda: full_build(n, "exact"), rep), median_ms(lambda: full_build(n), rep)))
+                     median_ms(lambda n=n: full_build(n, "exact"), rep),
+                     median_ms(lambda n=n: full_build(n), rep)))
     rows.append(("exact construction, motion of 100 frames x N=100 (vs analytic)",
                  median_ms(lambda: whole_motion(100, 100, "exact"), max(3, rep // 3)),
                  median_ms(lambda: whole_motion(100, 100), max(3, rep // 3))))
@@ -169,8 +170,7 @@ def main(argv=None) -> int:
     import subprocess
     import tempfile
 
-    start = [subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True)
-             for _ in range(1)]
+    subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True)  # warm
     times = []
     for _ in range(3 if args.quick else 7):
         t = time.perf_counter()

@@ -18,6 +18,17 @@ method_option = click.option(
     help="Mesh construction, overriding the spec's [mesh] method (default analytic).")
 
 
+def format_list(choices, *, allow_empty: bool = False):
+    """A click callback for ``--format a,b,c`` restricted to ``choices``."""
+    def parse(ctx, param, value):
+        names = [v.strip() for v in value.split(",") if v.strip()]
+        if any(n not in choices for n in names) or (not names and not allow_empty):
+            raise click.BadParameter(
+                f"expected a comma-separated list of {', '.join(choices)}, got {value!r}")
+        return names
+    return parse
+
+
 class BadInput(click.ClickException):
     """A user's mistake: one line on stderr, exit 2."""
 

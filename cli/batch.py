@@ -7,17 +7,10 @@ from pathlib import Path
 
 import click
 
-from ._common import specs_argument, overwrite_option, say
+from ._common import format_list, overwrite_option, say, specs_argument
 from ._executors import executor_for, with_executor_options
 
 FORMATS = ("obj", "glb", "svg", "fold", "json")
-
-
-def _formats(ctx, param, value):
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    if any(n not in FORMATS for n in names):
-        raise click.BadParameter(f"expected a comma-separated list of {', '.join(FORMATS)}, got {value!r}")
-    return names
 
 
 def run_with_progress(items, out_dir, formats, executor, overwrite, label="designs", **kw):
@@ -69,7 +62,8 @@ def exit_status(rows) -> int:
 @specs_argument
 @click.option("-o", "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Output folder (also gets summary.json and summary.csv).")
-@click.option("--format", "formats", default=",".join(FORMATS), show_default=True, callback=_formats,
+@click.option("--format", "formats", default=",".join(FORMATS), show_default=True,
+              callback=format_list(FORMATS, allow_empty=True),
               help="Outputs per design, comma-separated; empty for reports only.")
 @click.option("--report-only", is_flag=True, help="Write no model files, only the summary.")
 @overwrite_option

@@ -6,19 +6,11 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, library_errors, load_spec_file, method_option,
+from ._common import (check_targets, format_list, library_errors, load_spec_file, method_option,
                       overwrite_option, progress, say, specs_argument)
 
 #: --format name -> file suffix
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
-
-
-def _formats(ctx, param, value):
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    bad = [n for n in names if n not in OUTPUTS]
-    if bad or not names:
-        raise click.BadParameter(f"expected a comma-separated list of {', '.join(OUTPUTS)}, got {value!r}")
-    return names
 
 
 def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, method=None) -> tuple[object, list[Path]]:
@@ -49,7 +41,7 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
 @click.option("-o", "--out", "out_dir", required=True,
               type=click.Path(file_okay=False, path_type=Path), help="Output folder.")
 @click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,
-              callback=_formats, help="Outputs to write, comma-separated.")
+              callback=format_list(OUTPUTS), help="Outputs to write, comma-separated.")
 @overwrite_option
 @method_option
 @click.option("-q", "--quiet", is_flag=True, help="Do not print the report tables.")

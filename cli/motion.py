@@ -7,19 +7,12 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, library_errors, load_spec_file, method_option,
+from ._common import (check_targets, format_list, library_errors, load_spec_file, method_option,
                       motion_collisions, overwrite_option, say)
 
 #: --format name -> file suffix
 OUTPUTS = {"glb": ".motion.glb", "fold": ".motion.fold", "svg": ".motion.svg",
            "json": ".motion.json", "csv": ".motion.csv"}
-
-
-def _formats(ctx, param, value):
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    if not names or any(n not in OUTPUTS for n in names):
-        raise click.BadParameter(f"expected a comma-separated list of {', '.join(OUTPUTS)}, got {value!r}")
-    return names
 
 
 def write_motion(motion, out_dir: Path, formats, overwrite: bool) -> list[Path]:
@@ -60,7 +53,7 @@ def summary_line(motion) -> str:
 @click.option("--alpha-max-deg", type=click.FloatRange(0, 90, min_open=True, max_open=True),
               default=None, help="Largest folding angle of --to folded, below 90 [spec or 89].")
 @click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,
-              callback=_formats, help="Outputs to write, comma-separated.")
+              callback=format_list(OUTPUTS), help="Outputs to write, comma-separated.")
 @overwrite_option
 @method_option
 def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method):

@@ -201,7 +201,7 @@ def set_path(data: Any, path: str, value: float) -> None:
     """Set the numeric field at ``path`` of a spec mapping, which must exist."""
     steps = _steps(path)
     node = data
-    for k, step in enumerate(steps[:-1]):
+    for step in steps[:-1]:
         try:
             node = node[step]
         except (KeyError, IndexError, TypeError):

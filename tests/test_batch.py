@@ -1,7 +1,6 @@
 """Batch builds, sweeps, JUnit reports and Dask: exit codes, rows, atomic outputs, identity."""
 
 import json
-import os
 import signal
 import subprocess
 import sys

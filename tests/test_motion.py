@@ -143,7 +143,7 @@ def test_clean_design_has_no_collision_in_any_frame():
 def test_animated_glb_validates_and_trimesh_reads_the_base(tmp_path):
     from test_exchange import validate_glb
 
-    for to, morph in (("flat", True), ("folded", False)):
+    for to in ("flat", "folded"):
         motion = model_of("3d", 0, 60).motion(frames=6, to=to, alpha_max=np.radians(60))
         path = export(motion, tmp_path / f"m-{to}.motion.glb")
         doc = trimesh.load(path, process=False)
