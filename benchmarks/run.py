@@ -170,11 +170,14 @@ def main(argv=None) -> int:
     import subprocess
     import tempfile
 
-    subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True)  # warm
+    # from another folder: in the repository's root, `python -m` would find the source tree first
+    away = tempfile.gettempdir()
+    subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True, cwd=away)
     times = []
     for _ in range(3 if args.quick else 7):
         t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True, check=True)
+        subprocess.run([sys.executable, "-m", "curvedfold.cli", "--help"], capture_output=True, check=True,
+                       cwd=away)
         times.append(time.perf_counter() - t)
     n_batch = 40 if args.quick else 200
     with tempfile.TemporaryDirectory() as tmp:

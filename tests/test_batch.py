@@ -75,13 +75,16 @@ def _complete(path: Path) -> bool:
 def test_interrupted_batch_leaves_no_partial_file_and_resumes(tmp_path):
     specs = designs(tmp_path / "in", 80)
     out = tmp_path / "out"
+    # run from tmp_path: in the repository's root `python -m` would find the source tree first
     proc = subprocess.Popen([sys.executable, "-m", "curvedfold.cli", "batch", *map(str, specs),
-                             "-o", str(out), "-q"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "-o", str(out), "-q"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            cwd=tmp_path)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(out.glob("*.report.json"))) < 5:
         time.sleep(0.01)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    assert out.is_dir(), proc.stderr.read().decode()
     finals = [p for p in out.iterdir() if not p.name.startswith(".")]
     assert 0 < len(finals) < 5 * 80, "killed midway"
     for p in finals:
