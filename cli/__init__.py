@@ -18,6 +18,7 @@ _COMMANDS = {
     "example": ("example", "Write a bundled example spec."),
     "study": ("study", "Resolution study: developability against the number of samples."),
     "motion": ("motion", "Fold or unfold motion with moving rulings: animated GLB, FOLD, filmstrip."),
+    "plot": ("plot", "Graphs of k, k2d, tau, alpha, beta_L, beta_R along the crease (SVG)."),
     "batch": ("batch", "Build many specs in parallel (processes or Dask) with a summary table."),
     "sweep": ("sweep", "Parameter grid over spec fields, with a summary and a plot."),
 }

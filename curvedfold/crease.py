@@ -46,6 +46,7 @@ from .geometry import (
     _HALF_STEP_GAUSS,
     integrate_frenet,
     spline_weights,
+    spline_weights_at,
 )
 
 __all__ = ["Crease", "MODES", "MODE_FIELDS"]
@@ -103,7 +104,8 @@ class Crease:
     heading: np.ndarray
     assignment: str = "mountain"
     alpha_mid: np.ndarray | None = None
-    base: "Crease | None" = None   #: the design a "frames" crease is derived from
+    base: "Crease | None" = None   #: the design a "frames" or "rectified" crease is derived from
+    rectification: object = None   #: the sections and blends of a "rectified" crease
 
     # -- constructors -------------------------------------------------------------
     @classmethod
@@ -171,13 +173,29 @@ class Crease:
 
     def replace(self, **changes) -> "Crease":
         """A copy with some fields changed, checked like a new crease."""
+        if self.mode == "rectified":
+            return self.base.replace(**changes).rectified(self.rectification.settings)
         if self.mode == "frames":
             c = self.controls
             return self.base.replace(**changes).states(
                 alpha_scale=c["alpha_scale"], alpha_shift=c["alpha_shift"], tau_scale=c["tau_scale"])
-        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "base"}
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                  if f.name not in ("base", "rectification")}
         fields.update(changes)
         return Crease._make(fields.pop("mode"), fields.pop("controls"), **fields)
+
+    def rectified(self, settings=None) -> "Crease":
+        """This crease with alpha and tau rectified at its inflections (thesis chapter 7).
+
+        ``settings`` is a :class:`curvedfold.rectify.Rectify` (default: all steps).
+        """
+        from .rectify import Rectify, plan
+
+        settings = settings or Rectify()
+        crease = Crease("rectified", {}, self.length, self.samples, self.start, self.heading,
+                        self.assignment, None, self, plan(self, settings))
+        crease._check()
+        return crease
 
     def states(self, *, alpha_scale, alpha_shift, tau_scale) -> "Crease":
         """States of this crease along a fold motion, one per frame (thesis 6.2.3).
@@ -200,6 +218,8 @@ class Crease:
     @cached_property
     def batch_shape(self) -> tuple[int, ...]:
         """Leading batch axes shared by all inputs."""
+        if self.mode == "rectified":
+            return self.base.batch_shape
         tail = 0 if self.mode == "frames" else 1  # frames carry one value per frame
         shapes = [a.shape[: a.ndim - tail] for a in self.controls.values()]
         shapes += [self.length.shape, self.start.shape[:-1], self.heading.shape]
@@ -227,9 +247,12 @@ class Crease:
         return self.step[..., None] * np.arange(self.samples)
 
     # -- sampled parameters -------------------------------------------------------
-    def _spline(self, name: str, at: str, nu: int = 0) -> np.ndarray:
+    def _spline(self, name: str, at, nu: int = 0) -> np.ndarray:
         ctrl = self.controls[name]
-        w = spline_weights(ctrl.shape[-1], self.samples, at=at, nu=nu)
+        if isinstance(at, str):
+            w = spline_weights(ctrl.shape[-1], self.samples, at=at, nu=nu)
+        else:
+            w = spline_weights_at(ctrl.shape[-1], at, nu)
         values = ctrl @ w
         if nu:
             values = values / np.asarray(self.length)[..., None] ** nu
@@ -238,8 +261,13 @@ class Crease:
     def _params(self, at: str) -> dict[str, np.ndarray]:
         """k2d, k, tau, alpha (and alpha' at the samples) at ``at`` points."""
         mode = self.mode
+        if mode == "rectified":
+            return self.rectification.apply(self.base, at)
         if mode == "frames":
-            p = self.base.params if at == "samples" else self.base._gauss
+            if isinstance(at, str):
+                p = self.base.params if at == "samples" else self.base._gauss
+            else:
+                p = self.base._params(at)
             c = {n: v[..., None] for n, v in self.controls.items()}
             alpha = c["alpha_scale"] * p["alpha"] + c["alpha_shift"]
             return {"k2d": p["k2d"], "k": p["k2d"] / np.cos(alpha), "tau": c["tau_scale"] * p["tau"],
@@ -268,9 +296,16 @@ class Crease:
                     field="k",
                 )
         else:
+            if not isinstance(at, str):
+                raise GeometryError("mode 'rulings' is evaluated at its samples only (no"
+                                    " rectification)", field="mode")
             k2d, alpha, tau, dalpha = self._from_rulings(at)
             k = k2d / np.cos(alpha)
         return {"k2d": k2d, "k": k, "tau": tau, "alpha": alpha, "dalpha": dalpha}
+
+    def params_at(self, u) -> dict[str, np.ndarray]:
+        """k2d, k, tau, alpha, dalpha at normalised arc lengths ``u = s / L`` (M,), each (..., M)."""
+        return self._params(np.asarray(u, dtype=float))
 
     def _from_rulings(self, at: str):
         k2d_s = self._spline("k2d", "samples")
@@ -340,16 +375,6 @@ class Crease:
                 f" degrees at s = {self._where(bad)}",
                 field=alpha_field,
             )
-        ksin = p["k"] * np.sin(p["alpha"])
-        bad = (np.abs(ksin) <= _EPS_KSIN) & folded  # a new array
-        flips = (np.sign(ksin[..., 1:]) != np.sign(ksin[..., :-1])) & folded[..., 1:]
-        bad[..., 1:] |= flips  # k changes sign between two samples: an inflection
-        if np.any(bad):
-            raise GeometryError(
-                "k sin(alpha) = 0: rulings (2.8, 2.9) are undefined at s = "
-                f"{self._where(bad)} (an inflection or a straight stretch)",
-                field="k2d" if "k2d" in self.controls else "k",
-            )
         for name, value in p.items():
             if not np.all(np.isfinite(value)):
                 raise GeometryError(f"{name} is not finite at s = {self._where(~np.isfinite(value))}")
@@ -361,6 +386,45 @@ class Crease:
                 " control values",
                 field=alpha_field,
             )
+
+    @cached_property
+    def undefined(self) -> np.ndarray:
+        """Samples where the rulings of (2.8, 2.9) are undefined or run along the crease, (..., N).
+
+        That is where ``k sin(alpha) = 0`` with ``tau -+ alpha'`` not zero, or where a
+        ruling angle is within 1 degree of the crease: the model is not developable there
+        (rectify the crease, thesis chapter 7). Where the samples step over an inflection,
+        the rulings on its two sides tilt opposite ways and cross: the crossing count
+        shows it.
+        """
+        p = self.params
+        ksin = p["k"] * np.sin(p["alpha"])
+        folded = np.broadcast_to(~self.flat[..., None], ksin.shape)
+        small = np.abs(ksin) <= _EPS_KSIN
+        moving = (np.abs(p["tau"] - p["dalpha"]) > 0) | (np.abs(p["tau"] + p["dalpha"]) > 0)
+        bad = small & moving
+        from .rulings import ruling_angles
+
+        bl, br = ruling_angles(p["k"], p["tau"], p["alpha"], p["dalpha"])
+        limit = np.radians(1.0)
+        bad |= (np.minimum(bl, np.pi - bl) < limit) | (np.minimum(br, np.pi - br) < limit)
+        return bad & folded & ~self.eliminated
+
+    @cached_property
+    def eliminated(self) -> np.ndarray:
+        """Samples whose rulings rectification removes (section (i), figure 7-3), (..., N)."""
+        if self.mode != "rectified" or not self.rectification.settings.eliminate:
+            return np.zeros(self.batch_shape + (self.samples,), dtype=bool)
+        return self.rectification.inside_i(np.broadcast_to(self.s, self.batch_shape + (self.samples,)))
+
+    def where_undefined(self, index=()) -> str:
+        """The stretches of :attr:`undefined` as text, e.g. ``"41.1-60.2 mm"`` ("" when none)."""
+        bad = np.broadcast_to(self.undefined, self.batch_shape + (self.samples,))[index]
+        if not bad.any():
+            return ""
+        s = np.broadcast_to(self.s, self.batch_shape + (self.samples,))[index]
+        parts = [f"{s[a]:.4g} mm" if a == b else f"{s[a]:.4g}-{s[b]:.4g} mm" for a, b in _ranges(bad)]
+        return ", ".join(parts[:5]) + (" ..." if len(parts) > 5 else "")
 
     @cached_property
     def params(self) -> dict[str, np.ndarray]:
@@ -383,8 +447,8 @@ class Crease:
     # -- curves -------------------------------------------------------------------
     @cached_property
     def _curve2d(self):
-        if self.mode == "frames":  # k2d is fixed along a motion: the design's pattern
-            return self.base._curve2d
+        if self.mode == "frames" or (self.mode == "rectified" and self.base.mode != "3d"):
+            return self.base._curve2d  # k2d is unchanged: the design's pattern
         g = self._gauss
         frames, chords = integrate_frenet(g["k2d"], np.zeros_like(g["k2d"]), self._h)
         c, s = np.cos(self.heading), np.sin(self.heading)
@@ -456,6 +520,8 @@ class Crease:
         if self.mode == "frames":
             c = {n: pick(a, 0) for n, a in self.controls.items()}
             return self.base.states(**c)
+        if self.mode == "rectified":
+            return self.base[index].rectified(self.rectification.settings)
 
         controls = {n: pick(a, 1) for n, a in self.controls.items()}
         return Crease._make(

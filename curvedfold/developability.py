@@ -62,17 +62,27 @@ def _corner_tables(mesh: Mesh):
 def _angles(points, at, a, b):
     u = points[a] - points[at]
     v = points[b] - points[at]
-    cross = np.cross(u, v)
-    cross = np.linalg.norm(cross, axis=-1) if cross.ndim > 1 else np.abs(cross)
-    return np.arctan2(cross, np.einsum("ij,ij->i", u, v))
+    if u.shape[-1] == 2:
+        c = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    else:
+        c = np.linalg.norm(cross(u, v), axis=-1)
+    return np.arctan2(c, np.einsum("ij,ij->i", u, v))
 
 
 def angle_sum_errors(mesh: Mesh) -> np.ndarray:
-    """``2 pi - sum of corner angles`` (6.19) at each interior vertex, (V_interior,)."""
+    """Angle-sum error (6.19) at each interior vertex, (V_interior,).
+
+    ``sum of 2D corner angles - sum of 3D corner angles``; both measured between
+    a corner's two edges (in [0, pi]), so a reflex corner of a merged flat face
+    (rectification) compares like with like. Where every corner is convex the 2D
+    sum is 2 pi and this is the thesis's ``2 pi - sum``.
+    """
     at, prev, nxt = _corner_tables(mesh)
-    ang = _angles(mesh.vertices_3d, at, prev, nxt)
-    total = np.bincount(at, weights=ang, minlength=len(mesh.vertices_3d))
-    return 2.0 * np.pi - total[mesh.vertex_interior]
+    ang3 = _angles(mesh.vertices_3d, at, prev, nxt)
+    ang2 = _angles(mesh.vertices_2d, at, prev, nxt)
+    n = len(mesh.vertices_3d)
+    total = np.bincount(at, weights=ang2, minlength=n) - np.bincount(at, weights=ang3, minlength=n)
+    return total[mesh.vertex_interior]
 
 
 def face_flatness(mesh: Mesh) -> np.ndarray:
@@ -290,6 +300,8 @@ class DevelopabilityReport:
     isometry_max: float
     crossings: int
     rulings_across_crease: int
+    undefined_rulings: int      #: samples where rulings are undefined or along the crease
+    undefined_at: str           #: where, as arc-length stretches ("" when none)
     crossing_area: float
     alpha_min_deg: float
     alpha_max_deg: float
@@ -310,6 +322,8 @@ class DevelopabilityReport:
                    vertices=vertices, tolerance=tolerance,
                    crossings=int(get.pop("crossings")),
                    rulings_across_crease=int(get.pop("rulings_across_crease")),
+                   undefined_rulings=int(get.pop("undefined_rulings")),
+                   undefined_at=str(get.pop("undefined_at")),
                    **{k: float(v) for k, v in get.items()}, **extra)
 
     @property
@@ -327,6 +341,9 @@ class DevelopabilityReport:
             out.append(f"{self.crossings} ruling crossings > {t.crossings} allowed")
         if self.rulings_across_crease:
             out.append(f"{self.rulings_across_crease} rulings cross the crease")
+        if self.undefined_rulings:
+            out.append(f"rulings undefined or along the crease at s = {self.undefined_at}"
+                       " (an inflection: not developable there; rectify the crease)")
         if self.collisions:
             out.append(f"{self.collisions} pairs of faces pass through each other")
         return out
@@ -365,6 +382,8 @@ class DevelopabilityReport:
              verdict(self.crossings <= t.crossings)),
             ("rulings across the crease", f"{self.rulings_across_crease}", "0",
              verdict(self.rulings_across_crease == 0)),
+            ("undefined rulings (samples)", f"{self.undefined_rulings}", "0",
+             verdict(self.undefined_rulings == 0)),
             ("self-collisions (face pairs)", "not checked" if self.collisions is None
              else f"{self.collisions}", "0", "" if self.collisions is None
              else verdict(self.collisions == 0)),

@@ -35,6 +35,7 @@ from scipy.interpolate import CubicSpline
 __all__ = [
     "cross",
     "spline_weights",
+    "spline_weights_at",
     "gauss_nodes",
     "sample_nodes",
     "rodrigues",
@@ -74,6 +75,12 @@ def _weights(n_ctrl: int, kind: str, samples: int, nu: int) -> np.ndarray:
     w = np.ascontiguousarray(w.T)  # (C, M): values = ctrl @ w
     w.setflags(write=False)
     return w
+
+
+def spline_weights_at(n_ctrl: int, u: np.ndarray, nu: int = 0) -> np.ndarray:
+    """Like :func:`spline_weights` at arbitrary normalised positions ``u (M,)`` (not cached)."""
+    spline = CubicSpline(np.linspace(0.0, 1.0, n_ctrl), np.eye(n_ctrl), axis=0)
+    return np.ascontiguousarray(spline(np.asarray(u, dtype=float), nu).T)
 
 
 def spline_weights(n_ctrl: int, samples: int, *, at: str = "samples", nu: int = 0) -> np.ndarray:

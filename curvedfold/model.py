@@ -26,6 +26,26 @@ __all__ = ["FoldModel", "METHODS"]
 METHODS = ("analytic", "exact")
 
 
+def _mesh_figures(figures: dict, index, mesh: Mesh) -> None:
+    """Overwrite member ``index`` of the report figures by those of its compact mesh."""
+    from .developability import angle_sum_errors, face_flatness, face_isometry
+
+    # (6.19) is taken at the crease vertices that carry rulings: not inside a merged face
+    interior = np.flatnonzero(mesh.vertex_interior)
+    ruled = np.zeros(len(mesh.vertices_2d), dtype=bool)
+    ruled[mesh.edges[mesh.edge_kind == "ruling"].ravel()] = True
+    ang = np.abs(angle_sum_errors(mesh))[ruled[interior]]
+    flat = face_flatness(mesh)
+    sel = mesh.face_between_rulings
+    for key, values in (("angle_sum", ang), ("flatness", flat[sel]),
+                        ("flatness_left", flat[sel & (mesh.face_side == "L")]),
+                        ("flatness_right", flat[sel & (mesh.face_side == "R")])):
+        figures[f"{key}_avg"][index] = values.mean() if values.size else 0.0
+        figures[f"{key}_max"][index] = values.max() if values.size else 0.0
+    figures["flatness_max"][index] = flat.max() if flat.size else 0.0
+    figures["isometry_max"][index] = face_isometry(mesh).max()
+
+
 def _deviation(st: Strips, an: Strips) -> np.ndarray:
     """Largest distance between two strips' vertices over the slots in the mesh, (...)."""
     n = st.samples
@@ -175,11 +195,21 @@ class FoldModel:
     def reports(self, *, tolerance: Tolerance | None = None) -> list[DevelopabilityReport]:
         """Reports of every member, flattened in C order (one per model for a single model)."""
         st = self.strips
-        figures = strip_figures(st)
+        figures = {k: np.array(v) for k, v in strip_figures(st).items()}  # writable, 0-d too
         if self.method == "exact":
             an = self.analytic_strips
             figures["exact_deviation_mm"] = _deviation(st, an)
             figures["exact_margin"] = np.broadcast_to(self.exact[4], st.batch_shape)
+        undefined = np.broadcast_to(self.crease.undefined, st.batch_shape + (self.crease.samples,))
+        k = np.arange(self.crease.samples)
+        on = (k >= st.a[..., None]) & (k <= st.b[..., None])
+        figures["undefined_rulings"] = (undefined & on).sum(-1)
+        figures["undefined_at"] = np.empty(st.batch_shape, dtype=object)
+        for index in np.ndindex(*st.batch_shape):
+            figures["undefined_at"][index] = (self.crease.where_undefined(index)
+                                              if figures["undefined_rulings"][index] else "")
+            if st.removed[index].any():  # merged flat faces: the figures of the compact mesh
+                _mesh_figures(figures, index, st.mesh(index))
         tol = tolerance or self.tolerance
         out = []
         for index in np.ndindex(*self.batch_shape):

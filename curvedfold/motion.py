@@ -162,8 +162,9 @@ def _flat_limit(crease) -> tuple[np.ndarray, np.ndarray]:
     p = crease.params
     y = p["k2d"] * p["alpha"]
     sgn = np.where(y < 0, -1.0, 1.0)
-    return (np.arctan2(np.abs(y), sgn * (p["tau"] - p["dalpha"])),
-            np.arctan2(np.abs(y), sgn * (p["tau"] + p["dalpha"])))
+    left, right = sgn * (p["tau"] - p["dalpha"]), sgn * (p["tau"] + p["dalpha"])
+    return (np.where((y == 0) & (left == 0), np.pi / 2, np.arctan2(np.abs(y), left)),
+            np.where((y == 0) & (right == 0), np.pi / 2, np.arctan2(np.abs(y), right)))
 
 
 def fold_motion(model, *, frames: int = 20, to: str = "flat", alpha_max: float = np.radians(89.0)):
@@ -179,9 +180,14 @@ def fold_motion(model, *, frames: int = 20, to: str = "flat", alpha_max: float =
     if model.batch_shape:
         raise GeometryError("a motion needs one design, got a batch", field="crease")
     t = np.linspace(0.0, 1.0, int(frames))
+    rectify = None
+    design = crease
+    if crease.mode == "rectified":  # rectify every frame of the original crease (chapter 7)
+        rectify = crease.rectification.settings
+        crease = crease.base
     if to == "flat":
         states = crease.states(alpha_scale=1.0 - t, alpha_shift=np.zeros_like(t), tau_scale=1.0 - t)
-        flat_beta = _flat_limit(crease)
+        flat_beta = _flat_limit(design)
     else:
         if np.any(crease.alpha >= alpha_max):
             raise GeometryError("alpha_max must exceed the design's largest folding angle "
@@ -190,5 +196,7 @@ def fold_motion(model, *, frames: int = 20, to: str = "flat", alpha_max: float =
         states = crease.states(alpha_scale=1.0 - t, alpha_shift=t * alpha_max,
                                tau_scale=np.ones_like(t))
         flat_beta = model.flat_beta
+    if rectify is not None:
+        states = states.rectified(rectify)
     batch = model.replace(creases=(states,), flat_beta=flat_beta)
     return FoldMotion(model=model, frames=batch, t=t, to=to, alpha_max=float(alpha_max))

@@ -41,7 +41,11 @@ def ruling_angles(k, tau, alpha, dalpha) -> tuple[np.ndarray, np.ndarray]:
     """
     y = k * np.sin(alpha)
     sgn = np.where(y < 0, -1.0, 1.0)
-    return (np.arctan2(np.abs(y), sgn * (tau - dalpha)), np.arctan2(np.abs(y), sgn * (tau + dalpha)))
+    left, right = sgn * (tau - dalpha), sgn * (tau + dalpha)
+    # 0 / 0 (a straight, untwisted stretch with constant alpha, as rectification makes it):
+    # the limit is a ruling perpendicular to the crease
+    return (np.where((y == 0) & (left == 0), np.pi / 2, np.arctan2(np.abs(y), left)),
+            np.where((y == 0) & (right == 0), np.pi / 2, np.arctan2(np.abs(y), right)))
 
 
 def directions_2d(beta, T2d, N2d, side: str) -> np.ndarray:

@@ -109,6 +109,22 @@ def _positive(path, v):
     return _number(path, v, positive=True)
 
 
+def _boolean(path, v):
+    if not isinstance(v, bool):
+        raise _Invalid(path, f"expected true or false, got {_describe(v)}")
+    return v
+
+
+def _rectify(path, v):
+    """``rectify = true`` or a table of the steps and parameters of chapter 7."""
+    if isinstance(v, bool):
+        return {} if v else None
+    fields = {"alpha": _boolean, "tau": _boolean, "eliminate": _boolean, "threshold": _positive,
+              "bezier": lambda p, x: _number(p, x, positive=True), "width_i_mm": _positive,
+              "width_ii_mm": _positive}
+    return _table(path, v, fields)
+
+
 _CREASE_COMMON: dict[str, Callable] = {
     "mode": _choice("2d", "3d", "curves", "rulings"),
     "samples": lambda p, v: _integer(p, v, minimum=3),
@@ -116,6 +132,7 @@ _CREASE_COMMON: dict[str, Callable] = {
     "start": _point,
     "heading_deg": _number,
     "assignment": _choice("mountain", "valley"),
+    "rectify": _rectify,
 }
 _CREASE_MODE: dict[str, dict[str, Callable]] = {
     "2d": {"k2d": _numbers, "alpha_deg": _numbers, "tau": _numbers},
@@ -202,6 +219,23 @@ def _build_crease(path: str, f: dict) -> Crease:
         raise _Invalid(f"{path}.{name}" if name else path, err.detail) from err
 
 
+def _rectified(path: str, crease: Crease, f: dict) -> Crease:
+    from .rectify import Rectify
+
+    r = f.get("rectify")
+    if r is None:
+        return crease
+    names = {"width_i_mm": "width_i", "width_ii_mm": "width_ii"}
+    try:
+        settings = Rectify(**{names.get(k, k): v for k, v in r.items()})
+        return crease.rectified(settings)
+    except GeometryError as err:
+        field = {"rectify.width_i": "rectify.width_i_mm",
+                 "rectify.width_ii": "rectify.width_ii_mm"}.get(err.field, err.field)
+        raise _Invalid(f"{path}.{field}" if field.startswith("rectify") else f"{path}.rectify",
+                       err.detail) from err
+
+
 @dataclass(frozen=True, eq=False)
 class Spec:
     """A parsed, checked spec: name, paper, creases and tolerances."""
@@ -262,8 +296,11 @@ def _spec(data: Any, source: str) -> Spec:
         raise _Invalid("crease", f"expected a list of crease tables ([[crease]]), got {_describe(raw_creases)}")
     if len(raw_creases) > 1:
         raise _Invalid("crease[1]", "several creases on one sheet are not supported yet; expected 1 crease")
-    creases = tuple(_build_crease(f"crease[{i}]", _crease_fields(f"crease[{i}]", c))
-                    for i, c in enumerate(raw_creases))
+    creases = []
+    for i, c in enumerate(raw_creases):
+        fields = _crease_fields(f"crease[{i}]", c)
+        creases.append(_rectified(f"crease[{i}]", _build_crease(f"crease[{i}]", fields), fields))
+    creases = tuple(creases)
     for i, c in enumerate(creases):
         inside = paper.contains(c.X2d)
         if inside.sum() < 2:

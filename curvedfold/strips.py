@@ -111,6 +111,8 @@ class Strips:
     crossing (..., 2, N+2, N+2) : bool, spoke p crosses spoke q (p < q)
     stray (...) : int, rulings that cross the crease path (their end lies on the
         other side's arc of the outline)
+    removed (..., N+2) : bool, rulings eliminated by rectification (thesis figure 7-3):
+        the faces on both sides of them are one
     """
 
     samples: int
@@ -127,6 +129,7 @@ class Strips:
     alpha: np.ndarray
     crossing: np.ndarray
     stray: np.ndarray
+    removed: np.ndarray
     outline_param: np.ndarray
     assignment: str = "mountain"
     crease_id: int = 0
@@ -176,7 +179,7 @@ class Strips:
     def _topology_key(self, index) -> tuple:
         return (int(self.a[index]), int(self.b[index]), bool(self.start_cut[index]),
                 bool(self.end_cut[index]), self.corner_side[index].tobytes(),
-                self.corner_face[index].tobytes())
+                self.corner_face[index].tobytes(), self.removed[index].tobytes())
 
     def _fold_angles(self, index, n_edges: int) -> np.ndarray:
         a, b = int(self.a[index]), int(self.b[index])
@@ -214,6 +217,14 @@ class Strips:
         corner_side, corner_face = self.corner_side[index], self.corner_face[index]
         corner_w = self.corner_w[index]
         s_slot, e_slot = a, b + 2
+        if self.removed[index][a + 1 : b + 2].any():
+            rings, side, kind, plane, between = _merged_rings(self, index, a, b, corner_side,
+                                                              corner_face, corner_w)
+            faces_flat = np.concatenate([np.asarray(r, dtype=np.int64) for r in rings])
+            sizes = np.array([len(r) for r in rings])
+            side, kind, between = np.array(side), np.array(kind), np.array(between)
+            plane = np.array(plane, dtype=np.int64)
+            return self._finish(index, a, b, faces_flat, sizes, side, kind, plane, between)
         f = np.arange(a, b + 2)
         n_f = len(f)
         ql = np.where(np.arange(a, b + 3) == s_slot, s_slot, self.left(np.arange(a, b + 3)))
@@ -247,6 +258,13 @@ class Strips:
         lo = np.tile(f, 2)
         plane = np.c_[lo, lo + 1, third]
         between = np.tile((f > a) & (f < b + 1), 2)
+        return self._finish(index, a, b, faces_flat, sizes, side, kind, plane, between)
+
+    def _finish(self, index, a, b, faces_flat, sizes, side, kind, plane, between):
+        """The compact Mesh from one member's faces: vertices used, edges, labels."""
+        x2d, x3d = self.x2d[index], self.x3d[index]
+        corner_side = self.corner_side[index]
+        s_slot, e_slot = a, b + 2
         used = np.unique(faces_flat)
         remap = np.full(len(x2d), -1, dtype=np.int64)
         remap[used] = np.arange(len(used))
@@ -264,6 +282,7 @@ class Strips:
         sign = -1.0 if assign == "M" else 1.0
         angle = sign * np.degrees(alpha_path[:-1] + alpha_path[1:])
         spokes = np.arange(a + 1, b + 2)
+        spokes = spokes[~self.removed[index][spokes]]
         e_rule = np.r_[np.c_[spokes, self.left(spokes)], np.c_[spokes, self.right(spokes)]]
         param = self.outline_param[index]
         on_outline = np.r_[s_slot, e_slot, self.left(spokes), self.right(spokes),
@@ -294,6 +313,42 @@ class Strips:
             vertex_interior=interior,
         )
         return mesh, used, on_outline, rank
+
+
+def _merged_rings(self, index, a, b, corner_side, corner_face, corner_w):
+    """Faces of one member whose eliminated rulings merge neighbouring quads."""
+    s_slot, e_slot = a, b + 2
+    removed = self.removed[index]
+    kept = [a] + [p for p in range(a + 1, b + 2) if not removed[p]] + [b + 2]
+    rings, side, kind, plane, between = [], [], [], [], []
+    for s_i, name in enumerate("LR"):
+        q = self.left if s_i == 0 else self.right
+
+        def spoke(p):
+            return s_slot if p == a else e_slot if p == b + 2 else int(q(p))
+
+        for p0, p1 in zip(kept[:-1], kept[1:]):
+            cs = np.flatnonzero((corner_side == s_i) & (corner_face >= p0) & (corner_face < p1))
+            cs = cs[np.argsort(corner_w[cs])]
+            cids = [int(self.corner(c)) for c in (cs[::-1] if s_i == 0 else cs)]
+            path = list(range(p0, p1 + 1))
+            if s_i == 0:
+                ring = path + [spoke(p1), *cids, spoke(p0)]
+            else:
+                ring = path[::-1] + [spoke(p0), *cids, spoke(p1)]
+            ring = [v for k, v in enumerate(ring) if v != ring[k - 1]]
+            rings.append(ring)
+            side.append(name)
+            ends = (p0 == a and not self.start_cut[index]) or (p1 == b + 2 and not self.end_cut[index])
+            kind.append("flat" if ends or p1 - p0 > 1 else "ruled")
+            # the plane through the first crease edge and the face's vertex farthest from its line
+            x2 = self.x2d[index]
+            e = x2[p0 + 1] - x2[p0]
+            rel = x2[ring] - x2[p0]
+            far = ring[int(np.argmax(np.abs(e[0] * rel[:, 1] - e[1] * rel[:, 0])))]
+            plane.append((p0, p0 + 1, far))
+            between.append(p0 > a and p1 < b + 2)
+    return rings, side, kind, plane, between
 
 
 def _crease_end(paper, x2d, x3d, t2d, t3d, inner, sign):
@@ -373,7 +428,9 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
     np.put_along_axis(w, np.broadcast_to((b + 2)[..., None, None], shape + (2, 1)), total[..., None], -1)
 
     # crossings: inversions of w among the rulings, and rulings that end on the wrong arc
-    spoke = (slot > a[..., None]) & (slot < b[..., None] + 2)  # slots holding rulings
+    removed = np.zeros(shape + (n + 2,), dtype=bool)
+    removed[..., 1:-1] = np.broadcast_to(crease.eliminated, shape + (n,))
+    spoke = (slot > a[..., None]) & (slot < b[..., None] + 2) & ~removed  # slots holding rulings
     stray = spoke[..., None, :] & ((w <= _EPS) | (w >= total[..., None] - _EPS))
     face_spoke = (slot >= a[..., None]) & (slot <= b[..., None] + 2)
     rising = np.where(face_spoke[..., None, 1:] & face_spoke[..., None, :-1],
@@ -411,7 +468,7 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
         samples=n, x2d=v2, x3d=v3, a=a, b=b, start_cut=s_cut, end_cut=e_cut, spoke_w=w,
         corner_side=corner_side, corner_face=corner_face, corner_w=wc,
         alpha=np.broadcast_to(crease.alpha, shape + (n,)), crossing=crossing,
-        stray=stray.sum(axis=(-2, -1)),
+        stray=stray.sum(axis=(-2, -1)), removed=removed,
         outline_param=np.concatenate([path_par, par[0], par[1],
                                       np.broadcast_to(cpar, shape + (len(cpar),))], -1),
         assignment=crease.assignment, crease_id=crease_id)

@@ -37,7 +37,7 @@ def test_help_on_every_command(runner, args):
 def test_example_list_and_no_overwrite(runner, spec):
     listed = runner.invoke(main, ["example", "--list"])
     assert set(listed.output.split()) == {"one-crease", "one-crease-3d", "one-crease-curves",
-                                          "one-crease-rulings"}
+                                          "one-crease-rulings", "s-crease"}
     again = runner.invoke(main, ["example", "one-crease", "-o", str(spec.parent)])
     assert again.exit_code == 2 and "--overwrite" in again.output
     assert runner.invoke(main, ["example", "one-crease", "-o", str(spec.parent), "--overwrite"]).exit_code == 0
@@ -111,11 +111,25 @@ def test_study_prints_the_thesis_layout(runner, spec):
     assert bad.exit_code == 2 and "whole numbers" in bad.output
 
 
-def test_geometry_error_is_one_line_exit_2(runner, spec, tmp_path):
-    bad = tmp_path / "flatline.toml"
+def test_inflection_without_rectification_is_built_and_fails_the_check(runner, spec, tmp_path):
+    bad = tmp_path / "inflection.toml"
     bad.write_text(re.sub(r"k2d = \[[^\]]*\]", "k2d = [0.006, -0.006]", spec.read_text()))
     result = runner.invoke(main, ["build", str(bad), "-o", str(tmp_path / "o")])
+    assert result.exit_code == 0, result.output
+    assert "undefined rulings (samples)" in result.output
+    check = runner.invoke(main, ["check", str(bad)])
+    assert check.exit_code == 1 and "FAIL" in check.output
+    no_traceback(check)
+    for f in (tmp_path / "o").iterdir():
+        assert "nan" not in f.read_bytes()[:200000].decode(errors="ignore").lower().split("name")[0]
+
+
+def test_geometry_error_is_one_line_exit_2(runner, spec, tmp_path):
+    bad = tmp_path / "negative.toml"
+    bad.write_text(spec.read_text().replace("alpha_deg = [30.0, 32.0, 34.0, 36.0]",
+                                            "alpha_deg = [30.0, -5.0, 34.0, 36.0]"))
+    result = runner.invoke(main, ["build", str(bad), "-o", str(tmp_path / "o")])
     assert result.exit_code == 2
-    assert "crease[0].k2d" in result.output and "k sin(alpha) = 0" in result.output
+    assert "crease[0].alpha_deg" in result.output and "0 < alpha < 90" in result.output
     assert not list((tmp_path / "o").iterdir())
     no_traceback(result)

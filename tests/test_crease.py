@@ -128,7 +128,6 @@ def test_mountain_folds_towards_the_back():
 
 
 @pytest.mark.parametrize("kwargs, field, message", [
-    (dict(k2d=[0.01, -0.01], alpha=[0.5, 0.5], tau=[0, 0]), "k2d", r"k sin\(alpha\) = 0"),
     (dict(k2d=[0.01, 0.01], alpha=[0.5, -0.2], tau=[0, 0]), "alpha", "0 < alpha < 90"),
     (dict(k2d=[0.01, 0.01], alpha=[0.5, 1.7], tau=[0, 0]), "alpha", "0 < alpha < 90"),
     (dict(k2d=[0.01], alpha=[0.5, 0.5], tau=[0, 0]), "k2d", "at least 2 control values"),
@@ -142,3 +141,11 @@ def test_bad_crease_parameters_name_the_field(kwargs, field, message):
 def test_curves_mode_rejects_k2d_larger_than_k():
     with pytest.raises(cf.GeometryError, match="k2d / k"):
         cf.Crease.from_curves(k2d=[0.01, 0.01], k=[0.009, 0.012], tau=[0, 0], length=100.0)
+
+
+def test_inflection_marks_undefined_rulings_instead_of_nan():
+    c = cf.Crease.from_2d(k2d=[0.01, -0.01], alpha=[0.5, 0.6], tau=[0.0, 0.001], length=100.0, samples=31)
+    assert c.undefined.any() and not c.undefined.all()
+    assert c.where_undefined().endswith("mm")
+    left, right = cf.FoldModel(cf.Paper.rectangle(200, 200), (c.replace(start=(50.0, 100.0)),)).rulings
+    assert np.all(np.isfinite(left.beta)) and np.all(np.isfinite(right.direction_3d))

@@ -98,11 +98,14 @@ def test_crease_that_never_enters_the_paper(tmp_path):
     assert err.path == "crease[0]" and "never enters the paper" in str(err)
 
 
-def test_k_sin_alpha_zero_names_the_field(tmp_path):
+def test_inflection_is_built_and_the_report_says_where(tmp_path):
     data = example_dict()
     data["crease"][0]["k2d"] = [0.006, -0.006]
-    err = spec_error(data, tmp_path)
-    assert err.path == "crease[0].k2d" and "k sin(alpha) = 0" in str(err)
+    report = cf.spec_from_dict(data).model().report()
+    assert not report.ok
+    assert report.undefined_rulings > 0 or report.crossings > 0
+    if report.undefined_rulings:
+        assert "mm" in report.undefined_at and any("rectify" in f for f in report.failures)
 
 
 def test_alpha_out_of_range_names_alpha_deg(tmp_path):

@@ -149,3 +149,62 @@ def plot(series, *, xlabel: str, ylabel: str, title: str = "") -> bytes:
                                font_size="11px", stroke="none"))
         dwg.add(group)
     return dwg.tostring().encode()
+
+
+def parameter_graphs(panels, *, title: str, sections=(), width_px: float = 760.0) -> bytes:
+    """Stacked graphs of crease parameters along the arc length (the GUI pane of figure 6-5 (c)).
+
+    ``panels``: ``[(name, unit, [(label, s, values, stroke_width), ...]), ...]``;
+    ``sections``: ``[(s0, s1, kind)]`` with kind "i" or "ii" shaded in every panel.
+    """
+    ph, m, top, legend = 150.0, 60.0, 48.0, 170.0
+    h = top + len(panels) * (ph + 30.0)
+    dwg = svgwrite.Drawing(debug=False, size=(f"{width_px:g}px", f"{h:g}px"), profile="full",
+                           viewBox=f"0 0 {width_px:g} {h:g}")
+    dwg.add(dwg.rect((0, 0), (width_px, h), fill="#ffffff"))
+    dwg.add(dwg.text(title, insert=(m, 18), font_family="sans-serif", font_size="13px"))
+    all_s = np.concatenate([np.asarray(s, dtype=float) for _, _, series in panels for _, s, _, _ in series])
+    s0, s1 = float(all_s.min()), float(all_s.max())
+    plot_w = width_px - m - legend
+    for k, (name, unit, series) in enumerate(panels):
+        y_top = top + k * (ph + 30.0)
+        vals = np.concatenate([np.asarray(v, dtype=float) for _, _, v, _ in series])
+        vals = vals[np.isfinite(vals)]
+        v0, v1 = (float(vals.min()), float(vals.max())) if vals.size else (0.0, 1.0)
+        if v1 - v0 < 1e-12 * max(1.0, abs(v0)):
+            v0, v1 = v0 - 1.0 if v0 == 0 else v0 * 0.9, v1 + 1.0 if v1 == 0 else v1 * 1.1
+        v0, v1 = min(v0, v1), max(v0, v1)
+
+        def px(s):
+            return m + (np.asarray(s) - s0) / (s1 - s0) * plot_w
+
+        def py(v, y_top=y_top, v0=v0, v1=v1):
+            return y_top + ph - (np.asarray(v) - v0) / (v1 - v0) * ph
+
+        g = dwg.g(class_=f"panel {name}")
+        for a, b, kind in sections:
+            g.add(dwg.rect((float(px(a)), y_top), (max(float(px(b) - px(a)), 0.5), ph),
+                           fill="#f4c542" if kind == "i" else "#bcd9f5", fill_opacity=0.5,
+                           class_=f"section-{kind}"))
+        g.add(dwg.rect((m, y_top), (plot_w, ph), fill="none", stroke="#000000", stroke_width=0.8))
+        if v0 < 0 < v1:
+            g.add(dwg.line((m, float(py(0.0))), (m + plot_w, float(py(0.0))), stroke="#999999",
+                           stroke_width=0.5))
+        for j, (label, s, v, sw) in enumerate(series):
+            colour = PALETTE[j % len(PALETTE)]
+            s, v = np.asarray(s, dtype=float), np.asarray(v, dtype=float)
+            ok = np.isfinite(v)
+            pts = list(zip(np.round(px(s[ok]), 2).tolist(), np.round(py(v[ok]), 2).tolist()))
+            if len(pts) > 1:
+                g.add(dwg.polyline(pts, fill="none", stroke=colour, stroke_width=sw))
+            if label:
+                g.add(dwg.text(label, insert=(m + plot_w + 10, y_top + 14 + 14 * j), fill=colour,
+                               font_family="sans-serif", font_size="11px"))
+        g.add(dwg.text(f"{name} [{unit}]", insert=(m, y_top - 6), font_family="sans-serif",
+                       font_size="12px"))
+        g.add(dwg.text(f"{v1:.3g}", insert=(2, y_top + 10), font_family="sans-serif", font_size="10px"))
+        g.add(dwg.text(f"{v0:.3g}", insert=(2, y_top + ph), font_family="sans-serif", font_size="10px"))
+        dwg.add(g)
+    dwg.add(dwg.text(f"arc length s [mm], {s0:g} to {s1:g}", insert=(m, h - 8),
+                     font_family="sans-serif", font_size="12px"))
+    return dwg.tostring().encode()
