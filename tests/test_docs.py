@@ -31,7 +31,8 @@ def test_readme_study_tables_are_what_study_prints(tmp_path):
     blocks = readme_blocks("printed by")
     assert blocks, "the README quotes at least one command's output"
     runner = CliRunner()
-    assert runner.invoke(main, ["example", "one-crease", "-o", str(tmp_path / "work")]).exit_code == 0
+    for name in ("one-crease", "s-crease"):
+        assert runner.invoke(main, ["example", name, "-o", str(tmp_path / "work")]).exit_code == 0
     for command, quoted in blocks:
         args = command.split()
         assert args[0] == "curvedfold"
