@@ -212,3 +212,23 @@ def test_plot_draws_before_after_and_sections(tmp_path):
     assert one.exit_code == 0
     assert CliRunner().invoke(main, ["plot", str(tmp_path / "one-crease.toml"), "-o",
                                      str(tmp_path / "o.svg")]).exit_code == 0
+
+
+def test_rectification_in_mode_3d_keeps_k_and_in_mode_curves_only_tau():
+    c3 = cf.Crease.from_3d(k=[0.009, 0.004, -0.004, -0.009], tau=[0.0003] * 4,
+                           alpha=np.radians([30, 32, 34, 36]), length=300.0, samples=100,
+                           start=(-20.0, 60.0), heading=np.radians(20.0))
+    r3 = c3.rectified()
+    np.testing.assert_array_equal(r3.k, c3.k)
+    assert not np.array_equal(r3.k2d, c3.k2d)  # k2d = k cos(alpha) follows the new alpha
+    np.testing.assert_allclose(r3.k2d, r3.k * np.cos(r3.alpha), rtol=1e-14)
+    assert total_torsion(r3) == pytest.approx(total_torsion(c3), rel=1e-12)
+    k2d = np.array([0.008, 0.004, -0.004, -0.008])
+    cc = cf.Crease.from_curves(k2d=k2d, k=k2d / np.cos(np.radians(33.0)), tau=[0.0003] * 4,
+                               length=300.0, samples=100, start=(-20.0, 60.0), heading=np.radians(20.0))
+    with pytest.raises(cf.GeometryError, match="rectify.alpha = false"):
+        cc.rectified()
+    rc = cc.rectified(Rectify(alpha=False))
+    np.testing.assert_array_equal(rc.alpha, cc.alpha)
+    (a, b), = rc.rectification.sections()
+    assert np.all(rc.tau[(rc.s >= a) & (rc.s <= b)] == 0.0)
