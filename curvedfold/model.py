@@ -158,15 +158,19 @@ class FoldModel:
     def analytic_strips(self) -> Strips:
         """The quad strips of the analytic construction (batched fixed-slot arrays)."""
         left, right = self.rulings
-        return build_strips(self.crease, left, right, self.paper, crease_id=0)
+        return build_strips(self.crease, left, right, self.paper, crease_id=0,
+                            eliminate=self.method == "analytic")
 
     @cached_property
     def strips(self) -> Strips:
         """The quad strips of every member as fixed-slot arrays (batched), by ``method``."""
         if self.method == "analytic":
             return self.analytic_strips
+        # A flat face cannot hold a curved stretch of crease and fold along it: the exact
+        # construction keeps the (perpendicular) rulings of rectification's section (i).
         left, right, x, t, _ = self.exact
-        return build_strips(self.crease, left, right, self.paper, crease_id=0, x3d=x, t3d=t)
+        return build_strips(self.crease, left, right, self.paper, crease_id=0, x3d=x, t3d=t,
+                            eliminate=False)
 
     def mesh(self, index=(), *, method: str | None = None) -> Mesh:
         """The mesh of the crease pattern and the folded state (DESIGN.md, Mesh).

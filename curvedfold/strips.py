@@ -381,12 +381,14 @@ def _exact_crossings(crossing, stray, path2, ends2, a, b):
     return crossing
 
 
-def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3d=None) -> Strips:
+def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3d=None,
+                 eliminate: bool = True) -> Strips:
     """The strips of ``crease`` with its clipped rulings on ``paper`` (batched).
 
     ``x3d`` and ``t3d`` replace the crease's 3D polyline and tangents (the
     exact construction passes its own); the rulings' 3D ends come from
-    ``left`` and ``right``.
+    ``left`` and ``right``. ``eliminate=False`` keeps the rulings that
+    rectification would remove.
     """
     n = crease.samples
     shape = crease.batch_shape
@@ -429,7 +431,8 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
 
     # crossings: inversions of w among the rulings, and rulings that end on the wrong arc
     removed = np.zeros(shape + (n + 2,), dtype=bool)
-    removed[..., 1:-1] = np.broadcast_to(crease.eliminated, shape + (n,))
+    if eliminate:
+        removed[..., 1:-1] = np.broadcast_to(crease.eliminated, shape + (n,))
     spoke = (slot > a[..., None]) & (slot < b[..., None] + 2) & ~removed  # slots holding rulings
     stray = spoke[..., None, :] & ((w <= _EPS) | (w >= total[..., None] - _EPS))
     face_spoke = (slot >= a[..., None]) & (slot <= b[..., None] + 2)
