@@ -67,13 +67,19 @@ def rigid_fit_batch(src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.nd
     return r, cd - np.einsum("...j,...ij->...i", cs, r)
 
 
+def _rows(idx: np.ndarray) -> tuple:
+    """Index tuple selecting, for every batch member, its own ``idx`` along the next axis."""
+    idx = np.asarray(idx)
+    return tuple(np.indices(idx.shape, sparse=True)) + (idx,)
+
+
 def _take(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
     """``a[..., idx, :]`` with an index per batch member, idx (...)."""
-    return np.take_along_axis(a, idx[..., None, None], axis=-2)[..., 0, :]
+    return a[_rows(idx)]
 
 
 def _put(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
-    np.put_along_axis(a, idx[..., None, None], values[..., None, :], axis=-2)
+    a[_rows(idx)] = values
 
 
 def inside_range(inside: np.ndarray, cid: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -416,18 +422,20 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
     par = [np.concatenate([zero, np.broadcast_to(r.end_param, shape + (n,)), zero], -1)
            for r in (left, right)]
     for p in par:
-        np.put_along_axis(p, a[..., None], s_par[..., None], -1)
-        np.put_along_axis(p, (b + 2)[..., None], e_par[..., None], -1)
+        p[_rows(a)] = s_par
+        p[_rows(b + 2)] = e_par
     path_par = np.zeros(shape + (n + 2,))
-    np.put_along_axis(path_par, a[..., None], s_par[..., None], -1)
-    np.put_along_axis(path_par, (b + 2)[..., None], e_par[..., None], -1)
+    path_par[_rows(a)] = s_par
+    path_par[_rows(b + 2)] = e_par
     total_l = (s_par - e_par) % perimeter
     total_r = (e_par - s_par) % perimeter
     w = np.stack([(s_par[..., None] - par[0]) % perimeter, (par[1] - s_par[..., None]) % perimeter], -2)
     slot = np.arange(n + 2)
-    np.put_along_axis(w, np.broadcast_to(a[..., None, None], shape + (2, 1)), 0.0, -1)
+    w[..., 0, :][_rows(a)] = 0.0
+    w[..., 1, :][_rows(a)] = 0.0
     total = np.stack([total_l, total_r], -1)
-    np.put_along_axis(w, np.broadcast_to((b + 2)[..., None, None], shape + (2, 1)), total[..., None], -1)
+    w[..., 0, :][_rows(b + 2)] = total_l
+    w[..., 1, :][_rows(b + 2)] = total_r
 
     # crossings: inversions of w among the rulings, and rulings that end on the wrong arc
     removed = np.zeros(shape + (n + 2,), dtype=bool)
