@@ -43,7 +43,7 @@ import numpy as np
 
 from .errors import GeometryError
 from .geometry import (
-    _HALF_STEP_GAUSS,
+    _STEP_GAUSS,
     integrate_frenet,
     spline_weights,
     spline_weights_at,
@@ -318,11 +318,11 @@ class Crease:
         )
         h = self.step[..., None]
         # composite two-point Gauss on half steps: int g over each sample interval
-        inc = gg.reshape(gg.shape[:-1] + (-1, 4)).sum(-1) * h / 4.0
+        inc = gg.reshape(gg.shape[:-1] + (-1, 2)).sum(-1) * h / 2.0  # two-point Gauss
         big_g = np.concatenate([np.zeros(inc.shape[:-1] + (1,)), np.cumsum(inc, -1)], -1)
         big_g = big_g - big_g[..., self.middle : self.middle + 1]
         if at == "gauss":  # cubic Hermite between the samples
-            t = _HALF_STEP_GAUSS
+            t = _STEP_GAUSS
             h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t
             h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
             g0, g1 = big_g[..., :-1, None], big_g[..., 1:, None]
@@ -450,7 +450,8 @@ class Crease:
         if self.mode == "frames" or (self.mode == "rectified" and self.base.mode != "3d"):
             return self.base._curve2d  # k2d is unchanged: the design's pattern
         g = self._gauss
-        frames, chords = integrate_frenet(g["k2d"], np.zeros_like(g["k2d"]), self._h)
+        frames, chords = integrate_frenet(g["k2d"], np.zeros_like(g["k2d"]), self._h,
+                                          self.params["k2d"])
         c, s = np.cos(self.heading), np.sin(self.heading)
         z = np.zeros_like(c)
         f0 = np.stack([np.stack([c, s, z], -1), np.stack([s, -c, z], -1),
@@ -479,7 +480,7 @@ class Crease:
     @cached_property
     def _curve3d(self):
         g = self._gauss
-        frames, chords = integrate_frenet(g["k"], g["tau"], self._h)
+        frames, chords = integrate_frenet(g["k"], g["tau"], self._h, self.params["k"])
         m = self.middle
         t2, n2 = self.T2d[..., m, :], self.N2d[..., m, :]
         z = np.zeros(t2.shape[:-1] + (1,))

@@ -45,8 +45,8 @@ __all__ = [
 ]
 
 _G = np.sqrt(3.0) / 6.0
-#: Gauss points of one half step, as fractions of a whole sample interval.
-_HALF_STEP_GAUSS = np.array([0.25 - _G / 2, 0.25 + _G / 2, 0.75 - _G / 2, 0.75 + _G / 2])
+#: The two Gauss points of a sample interval, as fractions of it.
+_STEP_GAUSS = np.array([0.5 - _G, 0.5 + _G])
 
 
 def sample_nodes(samples: int) -> np.ndarray:
@@ -55,13 +55,12 @@ def sample_nodes(samples: int) -> np.ndarray:
 
 
 def gauss_nodes(samples: int) -> np.ndarray:
-    """Normalised arc length of the integrator's Gauss points, shape (4 (N-1),).
+    """Normalised arc length of the integrator's Gauss points, shape (2 (N-1),).
 
-    Each sample interval is split into two half steps with two Gauss points
-    each, in the order the integrator consumes them.
+    The two Gauss-Legendre points of every sample interval, in order.
     """
     i = np.arange(samples - 1)[:, None]
-    return ((i + _HALF_STEP_GAUSS[None, :]) / (samples - 1)).ravel()
+    return ((i + _STEP_GAUSS[None, :]) / (samples - 1)).ravel()
 
 
 @lru_cache(maxsize=256)
@@ -166,42 +165,42 @@ def prefix_product(steps: np.ndarray) -> np.ndarray:
 
 
 def integrate_frenet(
-    k_gauss: np.ndarray, tau_gauss: np.ndarray, step: np.ndarray
+    k_gauss: np.ndarray, tau_gauss: np.ndarray, step: np.ndarray, k_samples: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Frenet frames and chords of the curve with curvature k and torsion tau.
 
     Parameters
     ----------
-    k_gauss, tau_gauss : (..., 4 (N-1))
+    k_gauss, tau_gauss : (..., 2 (N-1))
         Curvature and torsion at :func:`gauss_nodes`.
     step : (...,)
         Arc length between consecutive samples, ``L / (N - 1)``.
+    k_samples : (..., N)
+        Curvature at the samples (for the chords, below).
 
     Returns
     -------
     frames : (..., N, 3, 3)
         Rows T, N, B at the samples, relative to the frame of sample 0 (= I).
     chords : (..., N-1, 3)
-        ``X_{i+1} - X_i`` in the same coordinates.
+        ``X_{i+1} - X_i`` in the same coordinates: the integral of T over each
+        interval by the corrected trapezoid rule
+        ``h/2 (T_0 + T_1) + h^2/12 (T'_0 - T'_1)`` with ``T' = k N``, O(h^5) per step.
     """
     k_gauss, tau_gauss = np.broadcast_arrays(k_gauss, tau_gauss)
     h = np.asarray(step, dtype=float)[..., None]
-    shape = np.broadcast_shapes(k_gauss.shape[:-1], h.shape[:-1])
-    k_gauss = np.broadcast_to(k_gauss, shape + k_gauss.shape[-1:])
-    tau_gauss = np.broadcast_to(tau_gauss, shape + tau_gauss.shape[-1:])
-    k = k_gauss.reshape(shape + (-1, 2))
-    t = tau_gauss.reshape(shape + (-1, 2))
-    w = np.stack([-t, np.zeros_like(t), -k], axis=-1)  # (..., 2(N-1), 2, 3)
-    w1, w2 = w[..., 0, :], w[..., 1, :]
-    hs = (h / 2.0)[..., None]
-    omega = hs / 2.0 * (w1 + w2) + (np.sqrt(3.0) / 12.0) * hs**2 * cross(w2, w1)
-    half = rodrigues(omega)  # (..., 2(N-1), 3, 3)
-    first, second = half[..., 0::2, :, :], half[..., 1::2, :, :]
-    frames = prefix_product(second @ first)  # one rotation per sample interval: (..., N, 3, 3)
-    t0 = frames[..., :-1, 0, :]
-    t_mid = np.einsum("...j,...jk->...k", first[..., 0, :], frames[..., :-1, :, :])
-    t1 = frames[..., 1:, 0, :]
-    chords = h[..., None] / 6.0 * (t0 + 4.0 * t_mid + t1)
+    shape = np.broadcast_shapes(k_gauss.shape[:-1], h.shape[:-1], np.shape(k_samples)[:-1])
+    k = np.broadcast_to(k_gauss, shape + k_gauss.shape[-1:]).reshape(shape + (-1, 2))
+    t = np.broadcast_to(tau_gauss, shape + tau_gauss.shape[-1:]).reshape(shape + (-1, 2))
+    w1 = np.stack([-t[..., 0], np.zeros_like(t[..., 0]), -k[..., 0]], axis=-1)
+    w2 = np.stack([-t[..., 1], np.zeros_like(t[..., 1]), -k[..., 1]], axis=-1)
+    hh = h[..., None]
+    omega = hh / 2.0 * (w1 + w2) + (np.sqrt(3.0) / 12.0) * hh**2 * cross(w2, w1)
+    frames = prefix_product(rodrigues(omega))  # (..., N, 3, 3)
+    tangent = frames[..., 0, :]
+    slope = np.asarray(k_samples)[..., None] * frames[..., 1, :]  # T' = k N
+    chords = (hh / 2.0 * (tangent[..., :-1, :] + tangent[..., 1:, :])
+              + hh**2 / 12.0 * (slope[..., :-1, :] - slope[..., 1:, :]))
     return frames, chords
 
 

@@ -23,7 +23,7 @@ def test_circle_with_constant_alpha_has_radial_rulings_and_cones(paper200):
     for r in (left, right):  # every ruling line passes through the circle's centre
         rel = centre - r.origin_2d
         dist = np.abs(rel[:, 0] * r.direction_2d[:, 1] - rel[:, 1] * r.direction_2d[:, 0])
-        assert dist.max() < 1e-8
+        assert dist.max() < 1e-7  # mm: the integration error along 200 mm
     # cones: the 3D ruling lines of each side meet in one apex
     for r in (left, right):
         d, o = r.direction_3d, r.origin_3d
