@@ -313,18 +313,13 @@ class DevelopabilityReport:
     exact_margin: float | None = None  #: exact construction: smallest cone margin (see curvedfold.exact)
 
     @classmethod
-    def from_figures(cls, figures: dict, index=(), *, name: str, samples: int, faces: int,
-                     vertices: int, tolerance: Tolerance):
-        """The report of member ``index`` of :func:`strip_figures`' arrays."""
-        get = {k: v[index] for k, v in figures.items()}
-        extra = {k: float(get.pop(k)) for k in ("exact_deviation_mm", "exact_margin") if k in get}
-        return cls(name=name, samples=samples, faces=faces,
-                   vertices=vertices, tolerance=tolerance,
-                   crossings=int(get.pop("crossings")),
-                   rulings_across_crease=int(get.pop("rulings_across_crease")),
-                   undefined_rulings=int(get.pop("undefined_rulings")),
-                   undefined_at=str(get.pop("undefined_at")),
-                   **{k: float(v) for k, v in get.items()}, **extra)
+    def from_row(cls, row: dict, *, name: str, samples: int, tolerance: Tolerance):
+        """The report of one member from its row of :func:`strip_figures`' values."""
+        row = dict(row)
+        ints = {k: int(row.pop(k)) for k in ("crossings", "rulings_across_crease", "undefined_rulings",
+                                             "faces", "vertices")}
+        return cls(name=name, samples=samples, tolerance=tolerance, undefined_at=str(row.pop("undefined_at")),
+                   **ints, **{k: float(v) for k, v in row.items()})
 
     @property
     def failures(self) -> list[str]:

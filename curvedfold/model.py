@@ -26,6 +26,14 @@ __all__ = ["FoldModel", "METHODS"]
 METHODS = ("analytic", "exact")
 
 
+def _members(mask: np.ndarray) -> list[tuple]:
+    """Batch indices where ``mask`` holds (``[()]`` or ``[]`` for a single model)."""
+    mask = np.asarray(mask)
+    if not mask.any():
+        return []
+    return [index for index in np.ndindex(*mask.shape) if mask[index]]
+
+
 def _mesh_figures(figures: dict, index, mesh: Mesh) -> None:
     """Overwrite member ``index`` of the report figures by those of its compact mesh."""
     from .developability import angle_sum_errors, face_flatness, face_isometry
@@ -208,20 +216,18 @@ class FoldModel:
         k = np.arange(self.crease.samples)
         on = (k >= st.a[..., None]) & (k <= st.b[..., None])
         figures["undefined_rulings"] = (undefined & on).sum(-1)
-        figures["undefined_at"] = np.empty(st.batch_shape, dtype=object)
-        for index in np.ndindex(*st.batch_shape):
-            figures["undefined_at"][index] = (self.crease.where_undefined(index)
-                                              if figures["undefined_rulings"][index] else "")
-            if st.removed[index].any():  # merged flat faces: the figures of the compact mesh
-                _mesh_figures(figures, index, st.mesh(index))
+        figures["undefined_at"] = np.full(st.batch_shape, "", dtype=object)
+        for index in _members(figures["undefined_rulings"] > 0):
+            figures["undefined_at"][index] = self.crease.where_undefined(index)
+        for index in _members(st.removed.any(-1)):
+            _mesh_figures(figures, index, st.mesh(index))  # merged flat faces: the compact mesh's
+        figures["faces"] = 2 * (st.b - st.a + 2)
+        figures["vertices"] = 3 * (st.b - st.a + 1) + 2 + (st.corner_side >= 0).sum(-1)
         tol = tolerance or self.tolerance
-        out = []
-        for index in np.ndindex(*self.batch_shape):
-            n_faces = 2 * int(st.b[index] - st.a[index] + 2)
-            n_vertices = 3 * int(st.b[index] - st.a[index] + 1) + 2 + int((st.corner_side[index] >= 0).sum())
-            out.append(DevelopabilityReport.from_figures(
-                figures, index, name=self.name, samples=self.crease.samples, faces=n_faces,
-                vertices=n_vertices, tolerance=tol))
+        columns = {key: np.broadcast_to(v, st.batch_shape).ravel().tolist() for key, v in figures.items()}
+        out = [DevelopabilityReport.from_row({key: col[i] for key, col in columns.items()},
+                                             name=self.name, samples=self.crease.samples, tolerance=tol)
+               for i in range(int(np.prod(st.batch_shape, dtype=int)))]
         return out
 
     def report(self, *, tolerance: Tolerance | None = None,
