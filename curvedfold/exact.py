@@ -22,6 +22,11 @@ rulings, this propagates to both ends; the crease ends' extensions are solved
 the same way (the straight extension makes the 2D angles with both end
 rulings), and corner polygons follow rigidly from their faces.
 
+Rectified creases: a flat face cannot hold a curved stretch of crease and fold
+along it, so the exact construction keeps rulings in rectification's section (i),
+as a fan interpolated between the rulings on its two sides (any pattern without
+crossings folds exactly).
+
 Conditioning: as alpha goes to 0 the two cones become tangent and
 ``D = 1 - |a r_L + b r_R|^2`` goes to 0. ``sqrt(D)`` (the sine of the angle of
 ``e`` out of the rulings' plane) is the *margin*, reported per model; where

@@ -26,6 +26,26 @@ __all__ = ["FoldModel", "METHODS"]
 METHODS = ("analytic", "exact")
 
 
+def _fan(beta: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """Ruling angles of section (i) interpolated between the rulings on its two sides.
+
+    The exact construction folds any ruling pattern without crossings, but cannot
+    merge section (i) into flat faces (a flat face cannot hold a curved crease stretch
+    and fold along it); the perpendicular rulings of (i) would cross their tilted
+    neighbours, a fan between the last rulings outside (i) does not.
+    """
+    beta = np.array(np.broadcast_to(beta, np.broadcast_shapes(beta.shape, inside.shape)))
+    inside = np.broadcast_to(inside, beta.shape)
+    for index in np.ndindex(*beta.shape[:-1]):
+        row, mask = beta[index], inside[index]
+        idx = np.arange(len(row))
+        keep = ~mask
+        if keep.sum() >= 2 and mask.any():
+            inner = mask & (idx > idx[keep].min()) & (idx < idx[keep].max())
+            row[inner] = np.interp(idx[inner], idx[keep], row[keep])
+    return beta
+
+
 def _members(mask: np.ndarray) -> list[tuple]:
     """Batch indices where ``mask`` holds (``[()]`` or ``[]`` for a single model)."""
     mask = np.asarray(mask)
@@ -123,6 +143,8 @@ class FoldModel:
             flat = c.flat[..., None]
             beta_l = np.where(flat, self.flat_beta[0], beta_l)
             beta_r = np.where(flat, self.flat_beta[1], beta_r)
+        if self.method == "exact" and c.mode == "rectified" and np.any(c.eliminated):
+            beta_l, beta_r = (_fan(beta, c.eliminated) for beta in (beta_l, beta_r))
         mirror = np.array([1.0, 1.0, -1.0]) if c.assignment == "valley" else np.ones(3)
         t, n, b = (np.asarray(v) * mirror for v in (c.T, c.N, c.B))  # back to the mountain frame
         inside = self.paper.contains(c.X2d)

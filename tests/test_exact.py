@@ -63,12 +63,9 @@ def test_bundled_examples(name, tmp_path):
     assert_exact(model.mesh())
     for n in (20, 40, 1000):
         assert_exact(model.replace(creases=(model.crease.replace(samples=n),)).mesh())
-    # FOLD and OBJ of the exact model pass the core's checks at 1e-9 mm (the S-crease keeps
-    # the rulings of its section (i) in the exact construction; two of them cross there)
-    if model.report().crossings == 0:
-        check_fold(json.loads(to_bytes(model, "fold")), isometry_mm=1e-9)
-    else:
-        assert name == "s-crease"
+    # FOLD and OBJ of the exact model pass the core's checks at 1e-9 mm
+    assert model.report().crossings == 0
+    check_fold(json.loads(to_bytes(model, "fold")), isometry_mm=1e-9)
     obj = to_bytes(model, "obj").decode().splitlines()
     v = np.array([l.split()[1:] for l in obj if l.startswith("v ")], dtype=float)
     np.testing.assert_allclose(v, model.mesh().vertices_3d, atol=1e-9)

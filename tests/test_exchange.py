@@ -18,8 +18,8 @@ from foldcheck import check_fold
 VALIDATOR_JS = Path(__file__).parent / "tools" / "validate_gltf.js"
 
 
-def gltf_validator_env():
-    """NODE_PATH holding gltf-validator, or None (skip, or fail under CI)."""
+def node_env(package: str = "gltf-validator"):
+    """Environment whose NODE_PATH holds ``package`` (skip, or fail under CI, without it)."""
     node = shutil.which("node")
     candidates = [os.environ.get("CURVEDFOLD_NODE_PATH", ""),
                   str(Path(__file__).resolve().parents[1] / ".ci" / "node" / "node_modules")]
@@ -28,21 +28,40 @@ def gltf_validator_env():
         out = subprocess.run([npm, "root", "-g"], capture_output=True, text=True)
         candidates.append(out.stdout.strip())
     for c in candidates:
-        if node and c and (Path(c) / "gltf-validator").is_dir():
+        if node and c and (Path(c) / package).is_dir():
             return {**os.environ, "NODE_PATH": c}
-    reason = ("the Khronos glTF-Validator is not installed (node with the npm package "
-              "gltf-validator; .ci/run installs it into .ci/node)")
+    reason = (f"node with the npm package {package} is not installed (.ci/run installs it"
+              " into .ci/node)")
     if os.environ.get("CI", "").lower() == "true":
         pytest.fail(reason)
     pytest.skip(reason)
 
 
 def validate_glb(path: Path) -> dict:
-    env = gltf_validator_env()
+    env = node_env("gltf-validator")
     out = subprocess.run(["node", str(VALIDATOR_JS), str(path)], capture_output=True, text=True,
                          env=env, timeout=120)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.splitlines()[0])["issues"]
+
+
+def fold_library_check(paths) -> list[dict]:
+    """The FOLD library's reading of FOLD files (tests/tools/check_fold.js)."""
+    env = node_env("fold")
+    out = subprocess.run(["node", str(Path(__file__).parent / "tools" / "check_fold.js"), *map(str, paths)],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    return [json.loads(line) for line in out.stdout.splitlines()]
+
+
+def test_fold_library_reads_static_and_motion_files(one_crease, tmp_path):
+    paths = [export(one_crease, tmp_path / "m.fold"),
+             export(one_crease.motion(frames=4), tmp_path / "m.motion.fold")]
+    results = fold_library_check(paths)
+    assert [r["frames"] for r in results] == [2, 5]
+    for r in results:
+        assert r["faces_not_found"] == 0
+        assert r["worst_isometry"] < 1e-4
 
 
 def test_obj_keeps_quads_groups_and_uv(one_crease, tmp_path):

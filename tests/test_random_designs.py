@@ -46,9 +46,12 @@ def random_model(rng):
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_random_designs_tile_their_sheet_and_export_valid_files(seed):
+def test_random_designs_tile_their_sheet_and_export_valid_files(seed, tmp_path):
+    from test_exchange import fold_library_check
+
     rng = np.random.default_rng(1000 + seed)
     checked = 0
+    written = []
     for _ in range(120):
         try:
             model = random_model(rng)
@@ -65,5 +68,9 @@ def test_random_designs_tile_their_sheet_and_export_valid_files(seed):
         check_fold(json.loads(cf.to_bytes(model, "fold")), isometry_mm=max(1.0, 10 * report.isometry_max))
         for fmt in ("obj", "gltf", "svg", "report"):
             assert cf.to_bytes(model, fmt)
+        written.append((cf.export(model, tmp_path / f"d{checked}.fold"), report.isometry_max))
         checked += 1
     assert checked >= 10
+    for (path, iso), result in zip(written, fold_library_check([p for p, _ in written])):
+        assert result["faces_not_found"] == 0, path
+        assert result["worst_isometry"] <= max(1e-9, 1.01 * iso + 1e-12), path
