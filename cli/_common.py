@@ -13,6 +13,13 @@ from curvedfold.errors import CurvedFoldError, SpecError
 specs_argument = click.argument(
     "specs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 overwrite_option = click.option("--overwrite", is_flag=True, help="Replace existing output files.")
+spec_argument = click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+frames_option = click.option(
+    "--frames", type=click.IntRange(min=2), default=None,
+    help="Frames of the fold motion, design and end included [spec's [motion] or 20].")
+to_option = click.option(
+    "--to", "to", type=click.Choice(["flat", "folded"]), default=None,
+    help="Unfold to flat, or fold further towards --alpha-max-deg [spec or flat].")
 method_option = click.option(
     "--method", type=click.Choice(["analytic", "exact"]), default=None,
     help="Mesh construction, overriding the spec's [mesh] method (default analytic).")

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, format_list, library_errors, load_spec_file, method_option,
-                      motion_collisions, overwrite_option, say)
+from ._common import (check_targets, format_list, frames_option, library_errors, load_spec_file,
+                      method_option, motion_collisions, overwrite_option, say, spec_argument,
+                      to_option)
 
 #: --format name -> file suffix
 OUTPUTS = {"glb": ".motion.glb", "fold": ".motion.fold", "svg": ".motion.svg",
@@ -43,13 +44,11 @@ def summary_line(motion) -> str:
 
 
 @click.command("motion")
-@click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+@spec_argument
 @click.option("-o", "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Output folder.")
-@click.option("--frames", type=click.IntRange(min=2), default=None,
-              help="Number of frames, design and end included [spec's [motion] or 20].")
-@click.option("--to", "to", type=click.Choice(["flat", "folded"]), default=None,
-              help="Unfold to flat, or fold further towards --alpha-max-deg [spec or flat].")
+@frames_option
+@to_option
 @click.option("--alpha-max-deg", type=click.FloatRange(0, 90, min_open=True, max_open=True),
               default=None, help="Largest folding angle of --to folded, below 90 [spec or 89].")
 @click.option("--format", "formats", default=",".join(OUTPUTS), show_default=True,

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from ._common import check_targets, library_errors, load_spec_file, overwrite_option, say
+from ._common import (check_targets, frames_option, library_errors, load_spec_file, overwrite_option,
+                      say, spec_argument, to_option)
 
 
 def graphs(spec, frames: int | None, to: str | None) -> bytes:
@@ -51,12 +52,11 @@ def graphs(spec, frames: int | None, to: str | None) -> bytes:
 
 
 @click.command("plot")
-@click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+@spec_argument
 @click.option("-o", "--out", "out_file", required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="The SVG file to write.")
-@click.option("--frames", type=click.IntRange(min=2), default=None,
-              help="Also draw the frames of the fold motion (spec's [motion] or flat).")
-@click.option("--to", type=click.Choice(["flat", "folded"]), default=None)
+@frames_option
+@to_option
 @overwrite_option
 def command(spec, out_file, frames, to, overwrite):
     """Draw k, k2d, tau, alpha, beta_L and beta_R along the crease of SPEC (thesis

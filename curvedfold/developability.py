@@ -276,13 +276,6 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
     }
 
 
-def _stats(values: np.ndarray) -> tuple[float, float]:
-    if values.size == 0:
-        return 0.0, 0.0
-    a = np.abs(values)
-    return float(a.mean()), float(a.max())
-
-
 @dataclass(frozen=True)
 class DevelopabilityReport:
     """Developability figures of one model and the verdict against its tolerances."""

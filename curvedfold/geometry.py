@@ -41,7 +41,6 @@ __all__ = [
     "rodrigues",
     "prefix_product",
     "integrate_frenet",
-    "polyline_curvature",
 ]
 
 _G = np.sqrt(3.0) / 6.0
@@ -202,16 +201,3 @@ def integrate_frenet(
     chords = (hh / 2.0 * (tangent[..., :-1, :] + tangent[..., 1:, :])
               + hh**2 / 12.0 * (slope[..., :-1, :] - slope[..., 1:, :]))
     return frames, chords
-
-
-def polyline_curvature(points: np.ndarray) -> np.ndarray:
-    """Discrete curvature of a polyline at its interior vertices, (..., N-2).
-
-    The turning angle divided by the mean of the two adjacent edge lengths;
-    used in tests as an independent measure of a reconstructed curve.
-    """
-    d = np.diff(points, axis=-2)
-    length = np.linalg.norm(d, axis=-1)
-    u = d / length[..., None]
-    cosang = np.clip(np.einsum("...i,...i->...", u[..., :-1, :], u[..., 1:, :]), -1.0, 1.0)
-    return np.arccos(cosang) / (0.5 * (length[..., :-1] + length[..., 1:]))

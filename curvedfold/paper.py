@@ -137,12 +137,3 @@ class Paper:
         lengths = np.diff(self.cumulative)
         param = (self.cumulative[edge] + u_hit * lengths[edge]) % self.perimeter
         return t_hit, param
-
-    def point_at(self, param: np.ndarray) -> np.ndarray:
-        """Points (..., 2) at outline parameters (...)."""
-        param = np.asarray(param, dtype=float) % self.perimeter
-        edge = np.clip(np.searchsorted(self.cumulative, param, side="right") - 1, 0,
-                       len(self.outline) - 1)
-        a, e = self.edges
-        u = (param - self.cumulative[edge]) / np.diff(self.cumulative)[edge]
-        return a[edge] + u[..., None] * e[edge]

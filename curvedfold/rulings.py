@@ -30,9 +30,6 @@ __all__ = [
     "segment_crossings",
 ]
 
-SIDES = ("left", "right")
-
-
 def ruling_angles(k, tau, alpha, dalpha) -> tuple[np.ndarray, np.ndarray]:
     """beta_L, beta_R in (0, pi) from (2.8), (2.9); arrays broadcast, shape (...).
 

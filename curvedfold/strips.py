@@ -219,7 +219,6 @@ class Strips:
 
     def _compact(self, index):
         a, b = int(self.a[index]), int(self.b[index])
-        x2d, x3d = self.x2d[index], self.x3d[index]
         corner_side, corner_face = self.corner_side[index], self.corner_face[index]
         corner_w = self.corner_w[index]
         s_slot, e_slot = a, b + 2
@@ -330,7 +329,7 @@ def _merged_rings(self, index, a, b, corner_side, corner_face, corner_w):
     for s_i, name in enumerate("LR"):
         q = self.left if s_i == 0 else self.right
 
-        def spoke(p):
+        def spoke(p, q=q):
             return s_slot if p == a else e_slot if p == b + 2 else int(q(p))
 
         for p0, p1 in zip(kept[:-1], kept[1:]):
