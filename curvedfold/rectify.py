@@ -356,7 +356,6 @@ def total_torsion(crease, index=()) -> float:
         rect = crease.rectification
         unscaled = _integral(rect, crease.base, index, "rectified")
         return unscaled * rect.members[index].tau_scale
-    m = {"members": {index: _MemberPlan()}}
-    rect = Rectification(settings=Rectify(), members=m["members"],
-                         length=np.broadcast_to(np.asarray(crease.length, dtype=float), crease.batch_shape))
-    return _integral(rect, crease, index, "original")
+    # an empty plan: the quadrature over the whole crease, with nothing replaced
+    length = np.broadcast_to(np.asarray(crease.length, dtype=float), crease.batch_shape)
+    return _integral(Rectification(Rectify(), {index: _MemberPlan()}, length), crease, index, "original")

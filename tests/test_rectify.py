@@ -1,6 +1,5 @@
 """Rectification at inflections (thesis chapter 7): sections, blends, torsion, meshes."""
 
-import json
 from importlib import resources
 
 import numpy as np
@@ -130,14 +129,12 @@ def test_bundled_s_crease_meets_the_thesis_figures(tmp_path):
     assert r.ok
     for n in (40, 60, 80, 100):
         assert model.replace(creases=(model.crease.replace(samples=n),)).report().crossings == 0
-    unrectified = json.loads(path.read_text().replace("rectify = {", "# {")) if False else None
     text = path.read_text().replace("rectify = {", "norectify = {")
     text = "\n".join(l for l in text.splitlines() if not l.startswith("norectify"))
     plain = tmp_path / "plain.toml"
     plain.write_text(text)
     report = cf.load_spec(plain).report()
     assert not report.ok and (report.undefined_rulings > 0 or report.crossings > 0)
-    assert unrectified is None
 
 
 def test_motion_rectifies_every_frame():
