@@ -148,16 +148,20 @@ class FoldModel:
         mirror = np.array([1.0, 1.0, -1.0]) if c.assignment == "valley" else np.ones(3)
         t, n, b = (np.asarray(v) * mirror for v in (c.T, c.N, c.B))  # back to the mountain frame
         inside = self.paper.contains(c.X2d)
+        d2 = [directions_2d(beta, c.T2d, c.N2d, side) for side, beta in (("left", beta_l), ("right", beta_r))]
+        # both sides cast against the outline in one call
+        shape = np.broadcast_shapes(d2[0].shape, d2[1].shape)
+        length, param = self.paper.cast(np.asarray(c.X2d)[..., None, :, :],
+                                        np.stack([np.broadcast_to(d, shape) for d in d2], -3))
+        if np.any(inside[..., None, :] & ~np.isfinite(length)):
+            raise GeometryError("a ruling finds no outline to end on", field="paper")
+        length = np.where(inside[..., None, :], length, 0.0)
+        param = np.where(inside[..., None, :], param, 0.0)
         out = []
-        for side, beta in (("left", beta_l), ("right", beta_r)):
-            d2 = directions_2d(beta, c.T2d, c.N2d, side)
+        for k, (side, beta) in enumerate((("left", beta_l), ("right", beta_r))):
             d3 = directions_3d(beta, c.alpha, t, n, b, side) * mirror
-            length, param = self.paper.cast(c.X2d, d2)
-            if np.any(inside & ~np.isfinite(length)):
-                raise GeometryError("a ruling finds no outline to end on", field="paper")
-            length = np.where(inside, length, 0.0)
-            param = np.where(inside, param, 0.0)
-            out.append(Ruling(side, beta, c.X2d, c.X, d2, d3, length, inside, param))
+            out.append(Ruling(side, beta, c.X2d, c.X, d2[k], d3, length[..., k, :], inside,
+                              param[..., k, :]))
         return out[0], out[1]
 
     def _require_single(self, what: str) -> None:

@@ -356,19 +356,29 @@ def _merged_rings(self, index, a, b, corner_side, corner_face, corner_w):
     return rings, side, kind, plane, between
 
 
-def _crease_end(paper, x2d, x3d, t2d, t3d, inner, sign):
-    """S (sign -1) or E (sign +1) of every member: 2D, 3D, outline parameter, cut?"""
+def _crease_ends(paper, x2d, x3d, t2d, t3d, a, b):
+    """S and E of every member: 2D, 3D, outline parameter, and whether the crease is cut there.
+
+    Both ends are cast against the outline in one call: index 0 is S (from sample
+    a backwards), 1 is E (from sample b forwards).
+    """
     n = x2d.shape[-2]
-    outer = inner + (1 if sign > 0 else -1)
+    inner = np.stack([a, b], -1)
+    outer = inner + np.array([-1, 1])
+    sign = np.array([-1.0, 1.0])[:, None]
     cut = (outer >= 0) & (outer < n)
     outer_c = np.clip(outer, 0, n - 1)
+    x2d, x3d, t2d, t3d = (np.broadcast_to(v[..., None, :, :], v.shape[:-2] + (2,) + v.shape[-2:])
+                          for v in (x2d, x3d, t2d, t3d))
     p2, p3 = _take(x2d, inner), _take(x3d, inner)
     d2 = np.where(cut[..., None], _take(x2d, outer_c) - p2, sign * _take(t2d, inner))
     d3 = np.where(cut[..., None], _take(x3d, outer_c) - p3, sign * _take(t3d, inner))
     t, param = paper.cast(p2, d2, t_max=np.where(cut, 1.0 + 1e-12, np.inf))
     if not np.all(np.isfinite(t)):
         raise GeometryError("could not find where the crease meets the outline", field="crease")
-    return p2 + t[..., None] * d2, p3 + t[..., None] * d3, param, cut
+    e2, e3 = p2 + t[..., None] * d2, p3 + t[..., None] * d3
+    return ((e2[..., 0, :], e3[..., 0, :], param[..., 0], cut[..., 0]),
+            (e2[..., 1, :], e3[..., 1, :], param[..., 1], cut[..., 1]))
 
 
 def _exact_crossings(crossing, stray, path2, ends2, a, b):
@@ -402,8 +412,7 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
     a, b = inside_range(np.broadcast_to(left.inside, shape + (n,)), crease_id)
     t2d = np.broadcast_to(crease.T2d, shape + (n, 2))
     t3d = np.broadcast_to(crease.T if t3d is None else t3d, shape + (n, 3))
-    s2, s3, s_par, s_cut = _crease_end(paper, x2d, x3d, t2d, t3d, a, -1.0)
-    e2, e3, e_par, e_cut = _crease_end(paper, x2d, x3d, t2d, t3d, b, 1.0)
+    (s2, s3, s_par, s_cut), (e2, e3, e_par, e_cut) = _crease_ends(paper, x2d, x3d, t2d, t3d, a, b)
 
     def slots(values, first, last):
         pad = values[..., :1, :]
