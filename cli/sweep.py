@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -54,7 +55,11 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
     t0 = time.perf_counter()
     if not fmts and batchable(parsed) and not one_at_a_time:
         with library_errors():
-            reports = sweep_reports(data, grid, source=source)
+            if sys.stderr.isatty() and len(grid) > 1:
+                with click.progressbar(length=len(grid), label="designs", file=sys.stderr) as bar:
+                    reports = sweep_reports(data, grid, source=source, progress=bar.update)
+            else:
+                reports = sweep_reports(data, grid, source=source)
         rows = []
         for (name, _, values), r in zip(grid, reports):
             if isinstance(r, Exception):
