@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
 
 import curvedfold as cf
 from designs import DESIGNS, make_crease
+
+# Under CI the property tests draw the same examples every run (a submission must not land or
+# fail by chance); elsewhere they explore new ones each time.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI", "").lower() == "true":
+    settings.load_profile("ci")
 
 
 @pytest.fixture
