@@ -72,6 +72,8 @@ def _mesh_figures(figures: dict, index, mesh: Mesh) -> None:
         figures[f"{key}_max"][index] = values.max() if values.size else 0.0
     figures["flatness_max"][index] = flat.max() if flat.size else 0.0
     figures["isometry_max"][index] = face_isometry(mesh).max()
+    figures["faces"][index] = mesh.n_faces
+    figures["vertices"][index] = len(mesh.vertices_2d)
 
 
 def _deviation(st: Strips, an: Strips) -> np.ndarray:
@@ -201,7 +203,7 @@ class FoldModel:
         if self.method == "analytic":
             return self.analytic_strips
         # A flat face cannot hold a curved stretch of crease and fold along it: the exact
-        # construction keeps the (perpendicular) rulings of rectification's section (i).
+        # construction keeps rulings in rectification's section (i) (a fan, see _fan).
         left, right, x, t, _ = self.exact
         return build_strips(self.crease, left, right, self.paper, crease_id=0, x3d=x, t3d=t,
                             eliminate=False)
@@ -245,10 +247,10 @@ class FoldModel:
         figures["undefined_at"] = np.full(st.batch_shape, "", dtype=object)
         for index in _members(figures["undefined_rulings"] > 0):
             figures["undefined_at"][index] = self.crease.where_undefined(index)
+        figures["faces"] = np.array(2 * (st.b - st.a + 2))
+        figures["vertices"] = np.array(3 * (st.b - st.a + 1) + 2 + (st.corner_side >= 0).sum(-1))
         for index in _members(st.removed.any(-1)):
             _mesh_figures(figures, index, st.mesh(index))  # merged flat faces: the compact mesh's
-        figures["faces"] = 2 * (st.b - st.a + 2)
-        figures["vertices"] = 3 * (st.b - st.a + 1) + 2 + (st.corner_side >= 0).sum(-1)
         tol = tolerance or self.tolerance
         columns = {key: np.broadcast_to(v, st.batch_shape).ravel().tolist() for key, v in figures.items()}
         out = [DevelopabilityReport.from_row({key: col[i] for key, col in columns.items()},

@@ -202,6 +202,7 @@ def test_slot_figures_equal_the_mesh_figures(mode, paper200):
     for design in DESIGNS[mode]:
         model = cf.FoldModel(paper200, (make_crease(mode, design, 70),))
         r, ref = model.report(), _reference_figures(model)
+        assert (r.faces, r.vertices) == (model.mesh().n_faces, len(model.mesh().vertices_2d))
         assert r.angle_sum_max == pytest.approx(ref["angle"], rel=1e-9, abs=1e-15)
         assert r.flatness_max == pytest.approx(ref["flat"], rel=1e-9, abs=1e-15)
         assert r.isometry_max == pytest.approx(ref["iso"], rel=1e-9, abs=1e-15)

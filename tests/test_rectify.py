@@ -117,6 +117,8 @@ def test_eliminated_rulings_leave_one_flat_face_per_side():
     assert len(merged) == 2
     kept = cf.FoldModel(PAPER, (s_crease(eliminate=False),)).mesh()
     assert (mesh.edge_kind == "ruling").sum() < (kept.edge_kind == "ruling").sum()
+    report = model.report()
+    assert (report.faces, report.vertices) == (mesh.n_faces, len(mesh.vertices_2d))
 
 
 def test_bundled_s_crease_meets_the_thesis_figures(tmp_path):
