@@ -159,12 +159,10 @@ class FoldMotion:
 
 def _flat_limit(crease) -> tuple[np.ndarray, np.ndarray]:
     """Ruling angles at the flat end of an unfolding: the limit of (2.8), (2.9) as alpha -> 0."""
+    from .rulings import angles_from_cotangent
+
     p = crease.params
-    y = p["k2d"] * p["alpha"]
-    sgn = np.where(y < 0, -1.0, 1.0)
-    left, right = sgn * (p["tau"] - p["dalpha"]), sgn * (p["tau"] + p["dalpha"])
-    return (np.where((y == 0) & (left == 0), np.pi / 2, np.arctan2(np.abs(y), left)),
-            np.where((y == 0) & (right == 0), np.pi / 2, np.arctan2(np.abs(y), right)))
+    return angles_from_cotangent(p["k2d"] * p["alpha"], p["tau"], p["dalpha"])
 
 
 def fold_motion(model, *, frames: int = 20, to: str = "flat", alpha_max: float = np.radians(89.0)):

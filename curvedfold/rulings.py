@@ -24,6 +24,7 @@ import numpy as np
 
 __all__ = [
     "ruling_angles",
+    "angles_from_cotangent",
     "directions_2d",
     "directions_3d",
     "Ruling",
@@ -36,11 +37,18 @@ def ruling_angles(k, tau, alpha, dalpha) -> tuple[np.ndarray, np.ndarray]:
     Computed as ``atan2(|k sin a|, sign(k sin a) (tau -+ alpha'))``, which is the
     arccotangent of the quotient without dividing by k sin(alpha).
     """
-    y = k * np.sin(alpha)
+    return angles_from_cotangent(k * np.sin(alpha), tau, dalpha)
+
+
+def angles_from_cotangent(y, tau, dalpha) -> tuple[np.ndarray, np.ndarray]:
+    """beta_L, beta_R in (0, pi) with ``cot beta = (tau -+ alpha') / y``.
+
+    ``y`` is ``k sin(alpha)`` for (2.8, 2.9), or ``k2d alpha`` for their limit at a
+    flat sheet. 0 / 0 (a straight, untwisted stretch with constant alpha, as
+    rectification makes it) gives the limit, a ruling perpendicular to the crease.
+    """
     sgn = np.where(y < 0, -1.0, 1.0)
     left, right = sgn * (tau - dalpha), sgn * (tau + dalpha)
-    # 0 / 0 (a straight, untwisted stretch with constant alpha, as rectification makes it):
-    # the limit is a ruling perpendicular to the crease
     return (np.where((y == 0) & (left == 0), np.pi / 2, np.arctan2(np.abs(y), left)),
             np.where((y == 0) & (right == 0), np.pi / 2, np.arctan2(np.abs(y), right)))
 

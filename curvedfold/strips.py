@@ -258,8 +258,9 @@ class Strips:
         ends[0] = not self.start_cut[index]
         ends[-1] |= not self.end_cut[index]
         kind = np.where(np.tile(ends, 2), "flat", "ruled")
-        third = np.where(np.tile(f > a, 2), base[:, 3], base[:, 2])
-        third = np.where(np.arange(2 * n_f) < n_f, third, np.where(np.tile(f > a, 2), base[:, 2], base[:, 3]))
+        # the plane of a face: its crease edge and the end of spoke f (spoke f + 1 in the
+        # start face, where spoke f is S itself)
+        third = np.where(np.tile(f > a, 2), np.r_[ql[:-1], qr[:-1]], np.r_[ql[1:], qr[1:]])
         lo = np.tile(f, 2)
         plane = np.c_[lo, lo + 1, third]
         between = np.tile((f > a) & (f < b + 1), 2)
