@@ -103,10 +103,11 @@ def build_job(spec: str | dict, out_dir: str | None, formats: Sequence[str] = ()
     return row.as_dict()
 
 
-def _renamed(spec, name):
+def _renamed(obj, name):
+    """A copy of a Spec or a DevelopabilityReport under another name."""
     from dataclasses import replace
 
-    return replace(spec, name=name)
+    return replace(obj, name=name)
 
 
 def _chunk_job(jobs: list[tuple]) -> list[dict]:
@@ -274,7 +275,7 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
         try:
             batch = base.model().replace(creases=(crease.replace(controls=controls),))
             reports = batch.reports()
-            reports = [_renamed_report(r, name) for r, (name, _, _) in zip(reports, part)]
+            reports = [_renamed(r, name) for r, (name, _, _) in zip(reports, part)]
         except CurvedFoldError:
             reports = []
             for name, d, _ in part:
@@ -286,9 +287,3 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
         if progress:
             progress(len(part))
     return out
-
-
-def _renamed_report(report, name):
-    from dataclasses import replace
-
-    return replace(report, name=name)

@@ -7,6 +7,11 @@ import numpy as np
 from ..errors import ExportError
 
 
+def is_motion(obj) -> bool:
+    """A FoldMotion (its frames go to one animated or multi-frame file)."""
+    return hasattr(obj, "meshes") and hasattr(obj, "frames")
+
+
 def finite_mesh(model):
     """The model's mesh, checked to hold no NaN or infinity."""
     mesh = model.mesh() if hasattr(model, "mesh") else model

@@ -15,7 +15,7 @@ import json
 import numpy as np
 
 from .. import __version__
-from ._common import finite_mesh, model_name
+from ._common import finite_mesh, is_motion, model_name
 
 
 def _round(a, nd=12):
@@ -96,6 +96,5 @@ def motion_document(motion) -> dict:
 
 
 def to_bytes(model) -> bytes:
-    doc = motion_document(model) if hasattr(model, "meshes") and hasattr(model, "frames") \
-        else document(model)
+    doc = motion_document(model) if is_motion(model) else document(model)
     return (json.dumps(doc, allow_nan=False) + "\n").encode()

@@ -18,7 +18,7 @@ import struct
 
 import numpy as np
 
-from ._common import finite_mesh, model_name, normalised_uv
+from ._common import finite_mesh, is_motion, model_name, normalised_uv
 
 _FLOAT, _UINT = 5126, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -99,7 +99,7 @@ def base_document(name: str, paper=None) -> dict:
 
 
 def to_bytes(model) -> bytes:
-    if hasattr(model, "meshes") and hasattr(model, "frames"):
+    if is_motion(model):
         return motion_to_bytes(model)
     mesh = finite_mesh(model)
     uv = normalised_uv(mesh, model.paper) * [1.0, -1.0] + [0.0, 1.0]

@@ -7,13 +7,11 @@ import csv
 import io
 import json
 
-
-def _is_motion(obj) -> bool:
-    return hasattr(obj, "meshes") and hasattr(obj, "frames")
+from ._common import is_motion
 
 
 def to_bytes(model) -> bytes:
-    if _is_motion(model):
+    if is_motion(model):
         data = model.summary()
     else:
         report = model.report() if hasattr(model, "report") else model

@@ -15,7 +15,7 @@ from xml.sax.saxutils import escape
 import numpy as np
 import svgwrite
 
-from ._common import finite_mesh, model_name
+from ._common import finite_mesh, is_motion, model_name
 
 UNITS_PER_MM = 10.0
 COLOURS = {"B": "#000000", "M": "#FF0000", "V": "#0000FF", "C": "#00FF00", "F": "#FFFF00"}
@@ -83,7 +83,7 @@ def filmstrip(motion, *, columns: int = 5, gap_mm: float = 10.0) -> bytes:
 
 
 def to_bytes(model) -> bytes:
-    if hasattr(model, "meshes") and hasattr(model, "frames"):
+    if is_motion(model):
         return filmstrip(model)
     mesh = finite_mesh(model)
     xmin, ymin, xmax, ymax = model.paper.bounds
