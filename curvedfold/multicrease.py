@@ -111,7 +111,7 @@ def fit_bspline(points) -> np.ndarray:
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
     u = np.linspace(0.0, s[-1], 64)
     q = np.c_[np.interp(u, s, p[:, 0]), np.interp(u, s, p[:, 1])]
-    t = T_END * u / s[-1]
+    t = np.clip(T_END * u / s[-1], 0.0, T_END)
     basis = BSpline.design_matrix(t, KNOTS, DEGREE).toarray()  # (64, 6)
     rhs = q - np.outer(basis[:, 0], p[0]) - np.outer(basis[:, -1], p[-1])
     inner, *_ = np.linalg.lstsq(basis[:, 1:-1], rhs, rcond=None)
@@ -291,7 +291,7 @@ class AddedGeometry:
     undefined: np.ndarray
     outer: Surface
     outer_param: np.ndarray       # outline parameter of each outer ruling's end
-    end_kind: tuple[str, str]     # "cut" or "extension" at the start and the end
+    end_kind: tuple[str, str]     # "cut", "extension" or "flat" (see the module docstring)
     end_param: tuple[float, float]
     flat_maps: tuple              # (origin2, origin3, frame2 (2,2), frame3 (2,3)) at both ends
     geodesic_error: float         # max |kappa . N_s - k2d| over the curved vertices, 1/mm
@@ -319,8 +319,8 @@ class AddedGeometry:
         a straight extension (the outline end included), empty where the end is cut."""
         c = np.flatnonzero(self.curved)
         first, last = int(c[0]), int(c[-1])
-        start = np.arange(0, first) if self.end_kind[0] == "extension" else np.arange(0)
-        end = np.arange(last + 1, len(self.t)) if self.end_kind[1] == "extension" else np.arange(0)
+        start = np.arange(0, first) if self.end_kind[0] != "cut" else np.arange(0)
+        end = np.arange(last + 1, len(self.t)) if self.end_kind[1] != "cut" else np.arange(0)
         return start, end
 
     def flat_position(self, which: int, p2: np.ndarray) -> np.ndarray:
@@ -342,7 +342,13 @@ class AddedGeometry:
         return out[0], out[1]
 
 
-def _ruling_crossings(spline, origin, direction, length, t_lo, t_hi, *, dense: int = 4000):
+def _samples(t_lo: float, t_hi: float, dense: int) -> np.ndarray:
+    """Parameters sampling the extended curve: dense on the spline, one step on each
+    straight extension (where every test is linear and so exact)."""
+    return np.r_[min(t_lo, 0.0) - 1e-12, np.linspace(0.0, T_END, dense), max(t_hi, T_END) + 1e-12]
+
+
+def _ruling_crossings(spline, origin, direction, length, t_lo, t_hi, *, dense: int = 601):
     """Every crossing of the (extended) spline with the ruling segments: (ruling, t, s).
 
     ``t`` may run below 0 and above 3, where the curve continues straight along
@@ -365,7 +371,7 @@ def _ruling_crossings(spline, origin, direction, length, t_lo, t_hi, *, dense: i
         d = np.where((t < 0)[..., None], e0, d)
         return np.where((t > T_END)[..., None], e3, d)
 
-    td = np.linspace(t_lo, t_hi, dense)
+    td = _samples(t_lo, t_hi, dense)
     pd = curve(td)
     f = _cross2(direction[:, None, :], pd[None, :, :] - origin[:, None, :])   # (n, dense)
     i, k = np.nonzero(np.sign(f[:, :-1]) * np.sign(f[:, 1:]) <= 0)
@@ -384,22 +390,23 @@ def _ruling_crossings(spline, origin, direction, length, t_lo, t_hi, *, dense: i
     return i[ok], t[ok], s[ok], curve, tangent
 
 
-def _outline_hits(paper, curve, t_lo, t_hi, *, dense: int = 4000):
+def _outline_hits(paper, curve, tangent, t_lo, t_hi, *, dense: int = 601):
     """Parameters in [t_lo, t_hi] where the curve crosses the paper outline (sorted)."""
-    td = np.linspace(t_lo, t_hi, dense)
-    inside = paper.contains(curve(td))
-    k = np.flatnonzero(inside[:-1] != inside[1:])
-    out = []
-    for j in k:  # bisection on the one change of the sample interval
-        lo, hi = td[j], td[j + 1]
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            if paper.contains(curve(np.array([mid])))[0] == inside[j]:
-                lo = mid
-            else:
-                hi = mid
-        out.append(0.5 * (lo + hi))
-    return np.array(out), td, inside
+    td = _samples(t_lo, t_hi, dense)
+    pd = curve(td)
+    a, e = paper.edges
+    f = _cross2(e[:, None, :], pd[None, :, :] - a[:, None, :])          # (edges, samples)
+    j, k = np.nonzero(np.sign(f[:, :-1]) * np.sign(f[:, 1:]) < 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frac = f[j, k] / (f[j, k] - f[j, k + 1])
+    t = td[k] + frac * (td[k + 1] - td[k])
+    for _ in range(4):  # Newton on cross(e, C(t) - a) = 0
+        g = _cross2(e[j], curve(t) - a[j])
+        dg = _cross2(e[j], tangent(t))
+        t = np.clip(t - np.where(dg != 0, g / np.where(dg == 0, 1.0, dg), 0.0), td[k], td[k + 1])
+    u = np.einsum("ij,ij->i", curve(t) - a[j], e[j]) / np.einsum("ij,ij->i", e[j], e[j])
+    ok = (u >= -1e-12) & (u <= 1 + 1e-12)
+    return np.unique(t[ok])
 
 
 def _poly_at(t: np.ndarray, x: np.ndarray, at: float, order: int) -> list[np.ndarray]:
@@ -515,7 +522,7 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
                             " surface?)", field=f"{fp}.on")
     # the crease runs from the outline to the outline: the spline's own crossings where it
     # has them, else its straight extension's
-    hits, _, _ = _outline_hits(paper, curve, -reach, T_END + reach_end)
+    hits = _outline_hits(paper, curve, tangent, -reach, T_END + reach_end)
     lo_t, hi_t = float(t.min()), float(t.max())
     before, after = hits[hits < lo_t], hits[hits > hi_t]
     if np.any((hits > lo_t) & (hits < hi_t)):
@@ -653,12 +660,18 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
     # an end between two rulings sits on the ruling interpolated through it, so the faces
     # beside it stay ruled quads (a lift onto the face would bend it by the face's sag)
     n_path = len(path2) + 2
+    kinds = ["extension" if t0 < 0.0 else "cut", "extension" if t1 > T_END else "cut"]
     for end, (pi, lower) in enumerate(((0, int(i[0]) - 1), (n_path - 1, int(i[-1])))):
         interp = _interpolated_ruling(inner, lower, ends2[end])
         if interp is not None:
             ends3[end] = interp[2]
             interpolated.append((pi, lower, interp[0], interp[1]))
-        if (t0, t1)[end] >= 0.0 and (t0, t1)[end] <= T_END:
+        if interp is None and kinds[end] == "cut":
+            # past the surface's last ruling the spline runs over a flat face of it (an end
+            # face of the crease it lies on): flat there on the outer side too, as at an
+            # extension, and a gap is measured
+            kinds[end] = "flat"
+        if interp is not None and 0.0 <= (t0, t1)[end] <= T_END:
             # a cut end: on the smooth lifted curve, like the knots (continued from the
             # five crossings next to it, less than one spacing away)
             near = np.arange(5) if end == 0 else np.arange(len(c) - 5, len(c))
@@ -675,8 +688,7 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
         ruling=np.r_[-1, path_ruling, -1], T2d=fr["T2d"], N2d=fr["N2d"], T=fr["T"], N=fr["N"],
         B=fr["B"], k2d=fr["k2d"], k=fr["k"], tau=fr["tau"], alpha=fr["alpha"],
         beta_in=fr["beta_in"], beta_out=fr["beta_out"], undefined=fr["undefined"], outer=outer,
-        outer_param=param, end_kind=("extension" if t0 < 0.0 else "cut",
-                                     "extension" if t1 > T_END else "cut"),
+        outer_param=param, end_kind=(kinds[0], kinds[1]),
         end_param=(float(sp), float(ep)), flat_maps=tuple(maps),
         geodesic_error=float(np.abs(fr["k_geo"] - fr["k2d"]).max()), tau_inner=tau_in,
         interpolated=tuple(sorted(interpolated)))
@@ -745,8 +757,10 @@ def cost_beta(geo: AddedGeometry) -> float:
     return float(np.mean(np.abs(geo.beta_in - geo.beta_out)))
 
 
-#: cost names of specs and of :func:`optimize`
-COSTS = {"crossing": cost_area, "torsion": cost_tau, "beta": cost_beta}
+def cost_pairs(geo: AddedGeometry) -> float:
+    """Number of crossing pairs among all the outer rulings (not only neighbours; beyond
+    the thesis: Cost_A is zero for rulings that cross far from their neighbours)."""
+    return float(len(crossing_pairs(geo.outer)))
 
 
 def crossing_pairs(surface: Surface) -> np.ndarray:
@@ -757,6 +771,11 @@ def crossing_pairs(surface: Surface) -> np.ndarray:
     if len(pairs):  # rulings of one knot vertex share their origin: not a crossing
         pairs = pairs[surface.vertex[pairs[:, 0]] != surface.vertex[pairs[:, 1]]]
     return pairs
+
+
+#: cost names of specs and of :func:`optimize`: Cost_A (7.1), Cost_tau (7.2), Cost_beta
+#: (7.3), and the number of crossing pairs
+COSTS = {"crossing": cost_area, "torsion": cost_tau, "beta": cost_beta, "pairs": cost_pairs}
 
 
 # -- the sheet's mesh, assembled ----------------------------------------------------------
@@ -1167,7 +1186,7 @@ def _add_crease(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> None:
     # end faces: from the outline end to the first (last) ruling
     ext_start, ext_end = geo.extension_vertices
     first_v, last_v = int(o.vertex[0]), int(o.vertex[-1])
-    if geo.end_kind[0] == "extension":
+    if geo.end_kind[0] != "cut":
         copies = list(asm.add_vertices(geo.x2d[ext_start], geo.flat_position(0, geo.x2d[ext_start])))
         kind0 = "flat"
     else:
@@ -1175,7 +1194,7 @@ def _add_crease(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> None:
         kind0 = "ruled"
     ring = copies + [ids[first_v], z_ids[0]] + flat_ids(0, corners_between(wz[0], 0.0))
     asm.add_face(ring, side, geo.index, kind0, False, plane=(ids[first_v], z_ids[0]))
-    if geo.end_kind[1] == "extension":
+    if geo.end_kind[1] != "cut":
         copies = list(asm.add_vertices(geo.x2d[ext_end], geo.flat_position(1, geo.x2d[ext_end])))
         kind1 = "flat"
     else:

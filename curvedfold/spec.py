@@ -125,8 +125,43 @@ def _rectify(path, v):
     return _table(path, v, fields)
 
 
+def _polyline(min_len):
+    def check(path, v):
+        if not isinstance(v, list) or len(v) < min_len:
+            raise _Invalid(path, f"expected a list of at least {min_len} points [x, y], got {_describe(v)}")
+        return [_point(f"{path}[{i}]", p) for i, p in enumerate(v)]
+    return check
+
+
+def _control_points(path, v):
+    if not isinstance(v, list) or len(v) != 6:
+        raise _Invalid(path, f"expected 6 control points [x, y] (cubic B-spline, knots"
+                       f" 0,0,0,0,1,2,3,3,3,3), got {_describe(v)}")
+    return [_point(f"{path}[{i}]", p) for i, p in enumerate(v)]
+
+
+def _optimize(path, v):
+    from .multicrease import COSTS
+
+    costs = _choice(*COSTS)
+    fields = {"cost": costs, "then": costs, "method": _string, "step_mm": _positive,
+              "max_evaluations": lambda p, x: _integer(p, x, minimum=1)}
+    return _table(path, v, fields)
+
+
+_ADDED = {
+    "mode": _choice("added"),
+    "on": lambda p, v: _integer(p, v, minimum=0),
+    "side": _choice("left", "right"),
+    "points": _polyline(2),
+    "control_points": _control_points,
+    "assignment": _choice("mountain", "valley"),
+    "optimize": _optimize,
+}
+_TRIM = {"points": _polyline(2)}
+
 _CREASE_COMMON: dict[str, Callable] = {
-    "mode": _choice("2d", "3d", "curves", "rulings"),
+    "mode": _choice("2d", "3d", "curves", "rulings", "added"),
     "samples": lambda p, v: _integer(p, v, minimum=3),
     "length": _positive,
     "start": _point,
@@ -162,7 +197,7 @@ _MOTION = {
 }
 _MESH = {"method": _choice("analytic", "exact")}
 _TOP = {"version": None, "name": _string, "paper": None, "crease": None, "tolerance": None,
-        "motion": None, "mesh": None}
+        "motion": None, "mesh": None, "trim": None}
 
 
 def _table(path: str, value: Any, fields: dict, *, required: tuple[str, ...] = ()) -> dict:
@@ -187,6 +222,13 @@ def _crease_fields(path: str, raw: Any) -> dict:
     if not isinstance(raw, dict):
         raise _Invalid(path, f"expected a table, got {_describe(raw)}")
     mode = _CREASE_COMMON["mode"](f"{path}.mode", raw.get("mode", "2d"))
+    if mode == "added":
+        f = _table(path, raw, _ADDED, required=("on", "side"))
+        if ("points" in f) == ("control_points" in f):
+            raise _Invalid(f"{path}.points", "expected either points (a free-form polyline) or"
+                           " control_points (6 B-spline control points), got "
+                           + ("both" if "points" in f else "neither"))
+        return f
     fields = {**_CREASE_COMMON, **_CREASE_MODE[mode]}
     return _table(path, raw, fields, required=("length", *_CREASE_MODE[mode]))
 
@@ -247,13 +289,21 @@ class Spec:
     source: str = "<spec>"
     motion: dict | None = None  #: frames, to, alpha_max (rad) of the [motion] table
     method: str = "analytic"    #: [mesh] method: "analytic" or "exact"
+    added: tuple = ()           #: added creases (crease[1], ...), :class:`~curvedfold.multicrease.AddedCrease`
+    trims: tuple = ()           #: [[trim]] curves, :class:`~curvedfold.multicrease.Trim`
 
     def model(self):
-        """The :class:`~curvedfold.model.FoldModel` this spec describes."""
+        """The :class:`~curvedfold.model.FoldModel` this spec describes, or a
+        :class:`~curvedfold.multicrease.Sheet` when it has added creases or trims."""
         from .model import FoldModel
 
-        return FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance,
-                         method=self.method)
+        model = FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance,
+                          method=self.method)
+        if not self.added and not self.trims:
+            return model
+        from .multicrease import Sheet
+
+        return Sheet(model, self.added, self.trims)
 
     def fold_motion(self, **overrides):
         """The :class:`~curvedfold.motion.FoldMotion` of the [motion] table (or defaults),
@@ -294,11 +344,18 @@ def _spec(data: Any, source: str) -> Spec:
     raw_creases = data["crease"]
     if not isinstance(raw_creases, list) or not raw_creases:
         raise _Invalid("crease", f"expected a list of crease tables ([[crease]]), got {_describe(raw_creases)}")
-    if len(raw_creases) > 1:
-        raise _Invalid("crease[1]", "several creases on one sheet are not supported yet; expected 1 crease")
-    creases = []
+    creases, added_fields = [], []
     for i, c in enumerate(raw_creases):
         fields = _crease_fields(f"crease[{i}]", c)
+        if fields.get("mode") == "added":
+            if i == 0:
+                raise _Invalid("crease[0].mode", "expected the primary crease first (mode"
+                               " '2d', '3d', 'curves' or 'rulings'), got 'added'")
+            added_fields.append((i, fields))
+            continue
+        if i > 0:
+            raise _Invalid(f"crease[{i}].mode", "expected 'added' (a crease after the first lies"
+                           f" on the surface of an earlier one), got {fields.get('mode', '2d')!r}")
         creases.append(_rectified(f"crease[{i}]", _build_crease(f"crease[{i}]", fields), fields))
     creases = tuple(creases)
     for i, c in enumerate(creases):
@@ -309,6 +366,11 @@ def _spec(data: Any, source: str) -> Spec:
         if np.any(np.diff(np.flatnonzero(inside)) > 1):
             raise _Invalid(f"crease[{i}]", "the crease leaves the paper and enters it again;"
                            " only one stretch of a crease may lie on the sheet")
+    added = tuple(_added_crease(f"crease[{i}]", f) for i, f in added_fields)
+    raw_trims = data.get("trim", [])
+    if not isinstance(raw_trims, list):
+        raise _Invalid("trim", f"expected a list of trim tables ([[trim]]), got {_describe(raw_trims)}")
+    trims = tuple(_trim(f"trim[{k}]", t) for k, t in enumerate(raw_trims))
     tol = Tolerance(**_table("tolerance", data.get("tolerance", {}), _TOLERANCE))
     motion = None
     if "motion" in data:
@@ -322,8 +384,38 @@ def _spec(data: Any, source: str) -> Spec:
                                f" folding angle ({math.degrees(top):.4g} degrees), got"
                                f" {math.degrees(motion['alpha_max']):.6g}")
     method = _table("mesh", data.get("mesh", {}), _MESH).get("method", "analytic")
-    return Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source,
-                motion=motion, method=method)
+    spec = Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source,
+                motion=motion, method=method, added=added, trims=trims)
+    if added or trims:  # build the sheet now, so that a bad added crease or trim is a spec error
+        try:
+            spec.model()._built  # noqa: B018
+        except GeometryError as err:
+            raise _Invalid(err.field or "crease", err.detail) from err
+    return spec
+
+
+def _added_crease(path: str, f: dict):
+    from .multicrease import AddedCrease, fit_bspline
+
+    try:
+        control = (np.array(f["control_points"], dtype=float) if "control_points" in f
+                   else fit_bspline(f["points"]))
+    except GeometryError as err:
+        raise _Invalid(f"{path}.points", err.detail) from err
+    opt = f.get("optimize")
+    if opt is not None:
+        opt = dict(opt)
+        if "step_mm" in opt:
+            opt["step"] = opt.pop("step_mm")
+    return AddedCrease(on=f["on"], side=f["side"], control_points=control,
+                       assignment=f.get("assignment"), optimize=opt)
+
+
+def _trim(path: str, raw):
+    from .multicrease import Trim
+
+    f = _table(path, raw, _TRIM, required=("points",))
+    return Trim(np.array(f["points"], dtype=float))
 
 
 def read_spec(path: str | Path) -> Spec:
