@@ -25,7 +25,10 @@ def study(model, samples: list[int]):
     reports = []
     with progress(samples, "resolutions") as bar:
         for n in bar:
-            m = model.replace(creases=tuple(c.replace(samples=n) for c in model.creases))
+            primary = model.model if hasattr(model, "added") else model  # a Sheet: its primary
+            m = primary.replace(creases=tuple(c.replace(samples=n) for c in primary.creases))
+            if primary is not model:
+                m = model.replace(model=m)
             with library_errors():
                 reports.append(m.report())
     return reports

@@ -273,6 +273,8 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
                     raise SpecError("no such control value", path=path)
                 controls[key][i, int(idx)] = math.radians(value) if field.endswith("_deg") else value
         try:
+            if base.added or base.trims:  # a whole sheet is built one design at a time
+                raise CurvedFoldError("several creases")
             batch = base.model().replace(creases=(crease.replace(controls=controls),))
             reports = batch.reports()
             reports = [_renamed(r, name) for r, (name, _, _) in zip(reports, part)]

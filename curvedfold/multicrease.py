@@ -311,7 +311,11 @@ class AddedGeometry:
 
     @cached_property
     def assignment(self) -> str:
-        return "mountain" if float(np.mean(self.alpha)) >= 0 else "valley"
+        """"mountain" or "valley", by the mean folding angle (flat: as designed, else mountain)."""
+        mean = float(np.mean(self.alpha))
+        if abs(mean) <= 1e-12:
+            return self.crease.assignment or "mountain"
+        return "mountain" if mean > 0 else "valley"
 
     @cached_property
     def extension_vertices(self) -> tuple[np.ndarray, np.ndarray]:
@@ -1285,7 +1289,16 @@ def _costs_of(crease: AddedCrease, inner: Surface, paper, index: int, names) -> 
         geo = added_geometry(index, replace(crease, assignment=None), inner, paper)
     except GeometryError:
         return tuple(math.inf for _ in names)
+    a = geo.alpha
+    if (a.max() > 0 and a.min() < 0) or np.abs(a).max() >= _ALPHA_LIMIT:
+        # a fold that changes between mountain and valley (k2d through 0: the rulings are
+        # undefined there) or folds flat is not a design the search may move to
+        return tuple(math.inf for _ in names)
     return tuple(COSTS[n](geo) for n in names)
+
+
+#: |alpha| an optimisation may not reach (a crease folded nearly flat onto itself)
+_ALPHA_LIMIT = math.radians(85.0)
 
 
 def try_move(crease: AddedCrease, inner: Surface, paper, *, point: int, delta, cost: str = "crossing",
@@ -1307,6 +1320,9 @@ def optimize(crease: AddedCrease, inner: Surface, paper, *, cost: str = "crossin
              max_evaluations: int = 4000, index: int = 1, progress=None) -> Optimisation:
     """Input mode (iii) of 8.1.1: move the control points to lower ``cost``; then, if
     ``then`` is given, lower that cost without raising the first above what it reached.
+
+    A move is admissible only where the crease can be built, keeps one fold direction
+    (alpha does not change sign) and folds less than 85 degrees.
 
     ``method="local"`` is the thesis's search: each control point in turn is tried at
     ``step`` in eight directions and the best move that lowers the cost is kept; when a
@@ -1430,6 +1446,11 @@ class Sheet:
     @property
     def creases(self) -> tuple:
         return self.model.creases
+
+    @property
+    def crease(self):
+        """The primary crease."""
+        return self.model.crease
 
     @cached_property
     def _built(self):
