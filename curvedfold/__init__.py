@@ -6,7 +6,9 @@ relations give the rulings on both sides; the two developable quad strips are
 the folded sheet.
 
 Data flow: spec -> :class:`Crease` -> :class:`Ruling` (left, right) ->
-:class:`FoldModel` -> :class:`Mesh` -> report / exporters.
+:class:`FoldModel` -> :class:`Mesh` -> report / exporters. Several creases on
+one sheet: a :class:`Sheet` holds the primary's FoldModel, :class:`AddedCrease`
+B-splines on its surfaces and :class:`Trim` curves, and gives one Mesh.
 
 Notation (thesis symbols; lengths mm, curvature and torsion 1/mm, radians):
 
@@ -39,7 +41,8 @@ _EXPORTS = {
     "FoldMotion": "motion", "Spec": "spec", "load_spec": "spec", "read_spec": "spec",
     "spec_from_dict": "spec", "export": "exchange", "to_bytes": "exchange",
     "CurvedFoldError": "errors", "SpecError": "errors", "GeometryError": "errors",
-    "ExportError": "errors",
+    "ExportError": "errors", "Sheet": "multicrease", "AddedCrease": "multicrease",
+    "Trim": "multicrease",
 }
 __all__ = [*_EXPORTS, "__version__"]
 

@@ -231,6 +231,8 @@ def _local_derivatives(t: np.ndarray, x: np.ndarray, order: int = 3, width: int 
     bounds = np.flatnonzero(np.r_[True, group[1:] != group[:-1], True])
     lo = np.repeat(bounds[:-1], np.diff(bounds))
     hi = np.repeat(bounds[1:], np.diff(bounds))          # group of sample j is [lo_j, hi_j)
+    few = hi - lo < min(width, m)                         # too small a group: use its neighbours
+    lo, hi = np.where(few, 0, lo), np.where(few, m, hi)
     w = np.minimum(width, hi - lo)                        # (m,)
     wmax = int(w.max())
     start = np.clip(np.arange(m) - w // 2, lo, hi - w)
@@ -299,6 +301,8 @@ class AddedGeometry:
     #: (path index, inner ruling i, origin_2d, origin_3d): path vertices between the inner
     #: rulings i and i + 1 (knots, outline ends) and the interpolated inner ruling to them
     interpolated: tuple = ()
+    #: fans of the inner surface the crease crosses (see the module docstring, Limits)
+    fans_crossed: int = 0
 
     @property
     def outer_side(self) -> str:
@@ -413,6 +417,10 @@ def _outline_hits(paper, curve, tangent, t_lo, t_hi, *, dense: int = 601):
     return np.unique(t[ok])
 
 
+#: a crossing nearer a knot than this fraction of the spacing there carries the knot's fan
+_SNAP = 0.02
+
+
 def _poly_at(t: np.ndarray, x: np.ndarray, at: float, order: int) -> list[np.ndarray]:
     """Value and derivatives 1..order at ``at`` of the polynomial through samples ``x (w, d)``."""
     dt = t - at
@@ -505,12 +513,14 @@ def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3) -> dict:
 
 
 def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, lift=None,
-                   field_path: str = "") -> AddedGeometry:
+                   others=None, field_path: str = "") -> AddedGeometry:
     """Compute an added crease on its surface (8.1.2); ``index`` is its crease id.
 
     ``lift(points_2d) -> points_3d`` places the two outline ends on the inner
     surface (the sheet's mesh does this); without it they are placed in the
     plane of the nearest crossed ruling, which is all a cost evaluation needs.
+    ``others = (a, b, crease)``: segments of the creases already on the sheet, which
+    the crease's path must not cross.
     """
     fp = field_path or f"crease[{index}]"
     control = np.asarray(crease.control_points, dtype=float)
@@ -551,7 +561,7 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
                             f" {int(inner.vertex[i[gap + 1]])}", field=f"{fp}.points")
     if step[0] < 0:  # run along the crease it lies on: reverse the spline
         return added_geometry(index, replace(crease, control_points=control[::-1].copy()), inner,
-                              paper, lift=lift, field_path=field_path)
+                              paper, lift=lift, others=others, field_path=field_path)
     x2d_r = curve(t)
     x3d_r = inner.origin_3d[i] + s[:, None] * inner.direction_3d[i]
     curved = (t >= 0.0) & (t <= T_END)
@@ -565,38 +575,46 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
     # from the knot's vertex closes the gap between them)
     tc = t[c]
     span = np.clip(np.floor(tc), 0, T_END - 1).astype(np.int64)
-    d1, d2, d3 = _local_derivatives(tc, x3d_r[c], order=3, width=5, group=span)
+    # nor across a fan of the inner surface (two rulings from one vertex: a knot of the
+    # crease it lies on), where that surface's ruling direction jumps
+    fans = np.flatnonzero(inner.vertex[:-1] == inner.vertex[1:])
+    piece = np.searchsorted(fans, i[c], side="left")
+    group = span * (len(fans) + 1) + piece
+    fans_crossed = int(np.sum((fans >= i[c].min()) & (fans < i[c].max())))
+    d1, d2, d3 = _local_derivatives(tc, x3d_r[c], order=3, width=5, group=group)
     fr = _crease_frame(crease.side, d1, d2, d3, spline.derivative(1)(tc), spline.derivative(2)(tc),
                        inner.direction_2d[i[c]], inner.direction_3d[i[c]])
     knots = [kn for kn in (1.0, 2.0) if tc[0] < kn < tc[-1]
-             and np.sum(tc < kn) >= 2 and np.sum(tc > kn) >= 2]
+             and np.sum(tc < kn) >= 3 and np.sum(tc > kn) >= 3]
+    on_knot = {}       # crossing (index into c) that lies on a knot
     path2, path3, path_t, path_curved, path_ruling = [], [], [], [], []
     rows = {key: [] for key in fr}
     ruling_vertex = []
     knot_data = []
-    snapped = {}       # crossing (index into c) that stands in for a knot right beside it
     for kn in knots:
-        left = np.flatnonzero(tc < kn)[-5:]
-        right = np.flatnonzero(tc > kn)[:5]
-        nearest = int(np.argmin(np.abs(tc - kn)))
-        local = 0.5 * (tc[right[0]] - tc[left[-1]])
-        if abs(tc[nearest] - kn) < 0.25 * local:
-            # a crossing within a quarter spacing of the knot carries the fan itself (a
-            # separate knot vertex would make a sliver face with an ill-defined chord)
-            at = float(tc[nearest])
-            left = np.flatnonzero(tc < kn)[-5:] if tc[nearest] > kn else np.flatnonzero(tc < kn)[-5:]
-            right = np.flatnonzero(tc > kn)[:5]
-            pl = _poly_at(tc[left], x3d_r[c][left], at, 3) if tc[nearest] > kn else [x3d_r[c][nearest], d1[nearest], d2[nearest], d3[nearest]]
-            pr = [x3d_r[c][nearest], d1[nearest], d2[nearest], d3[nearest]] if tc[nearest] > kn else _poly_at(tc[right], x3d_r[c][right], at, 3)
-            in2, in3 = inner.direction_2d[i[c][nearest]][None], inner.direction_3d[i[c][nearest]][None]
-            c1 = spline.derivative(1)(np.array([at, at]))
-            c2 = spline.derivative(2)(np.array([at, at]))
-            snapped[nearest] = _crease_frame(
-                crease.side, np.vstack([pl[1], pr[1]]), np.vstack([pl[2], pr[2]]),
-                np.vstack([pl[3], pr[3]]), c1, c2, np.vstack([in2, in2]), np.vstack([in3, in3]))
-            continue
+        left = np.flatnonzero(tc < kn)[-6:]
+        right = np.flatnonzero(tc > kn)[:6]
+        near = np.abs(tc - kn) <= _SNAP * (tc[right[0]] - tc[left[-1]])
+        left, right = left[~near[left]][-5:], right[~near[right]][:5]
         pl = _poly_at(tc[left], x3d_r[c][left], kn, 3)
         pr = _poly_at(tc[right], x3d_r[c][right], kn, 3)
+        local = tc[right[0]] - tc[left[-1]]
+        at = np.flatnonzero(np.abs(tc - kn) <= _SNAP * local)
+        if len(at):
+            # a crossing (almost) on the knot carries the fan itself, both limits there: a
+            # knot vertex microns from a crossing would leave the next crease on this
+            # surface two rulings microns apart, and an ill-conditioned fit
+            q = int(at[0])
+            pl = _poly_at(tc[left], x3d_r[c][left], float(tc[q]), 3)
+            pr = _poly_at(tc[right], x3d_r[c][right], float(tc[q]), 3)
+            kn = float(tc[q])
+            two = lambda a, b: np.vstack([a, b])  # noqa: E731
+            on_knot[q] = _crease_frame(
+                crease.side, two(pl[1], pr[1]), two(pl[2], pr[2]), two(pl[3], pr[3]),
+                spline.derivative(1)(np.array([kn, kn])), spline.derivative(2)(np.array([kn, kn])),
+                two(inner.direction_2d[i[c][q]], inner.direction_2d[i[c][q]]),
+                two(inner.direction_3d[i[c][q]], inner.direction_3d[i[c][q]]))
+            continue
         k2 = curve(np.array([kn]))[0]
         interp = _interpolated_ruling(inner, int(i[c][left[-1]]), k2)
         if interp is None:  # cannot happen for a knot between two crossed rulings
@@ -624,10 +642,10 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
             path_curved.append(bool(curved[j])); path_ruling.append(int(i[j]))
             if curved[j]:
                 q = int(np.searchsorted(c, j))
-                if q in snapped:
+                if q in on_knot:
                     for side_k in (0, 1):
                         for key in fr:
-                            rows[key].append(snapped[q][key][side_k])
+                            rows[key].append(on_knot[q][key][side_k])
                         ruling_vertex.append(vertex)
                     continue
                 for key in fr:
@@ -656,8 +674,19 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
 
     # outline ends and the whole path
     ends2 = curve(np.array([t0, t1]))
+    if others is not None:
+        path = np.vstack([ends2[0], curve(np.linspace(t0, t1, 400)[1:-1]), ends2[1]])
+        hit = _segments_cross(path, others[0], others[1])
+        if len(hit):
+            raise GeometryError(f"the crease crosses crease[{others[2][int(hit[0, 1])]}]",
+                                field=f"{fp}.points")
     if lift is not None:
-        ends3 = lift(ends2)
+        try:
+            ends3 = lift(ends2)
+        except GeometryError as err:
+            raise GeometryError(f"the crease does not stay on crease[{crease.on}]'s {crease.side}"
+                                f" surface ({err.detail}; does it cross another crease?)",
+                                field=f"{fp}.points") from err
     else:
         ends3 = np.vstack([_near_plane(inner, i[0], x2d_r[0], x3d_r[0], ends2[0]),
                            _near_plane(inner, i[-1], x2d_r[-1], x3d_r[-1], ends2[1])])
@@ -695,7 +724,7 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
         outer_param=param, end_kind=(kinds[0], kinds[1]),
         end_param=(float(sp), float(ep)), flat_maps=tuple(maps),
         geodesic_error=float(np.abs(fr["k_geo"] - fr["k2d"]).max()), tau_inner=tau_in,
-        interpolated=tuple(sorted(interpolated)))
+        interpolated=tuple(sorted(interpolated)), fans_crossed=fans_crossed)
     if crease.assignment is not None and crease.assignment != geo.assignment:
         raise GeometryError(
             f"on this surface the crease folds as a {geo.assignment} (alpha from"
@@ -789,6 +818,13 @@ def _polygons(rings):
     import shapely
 
     return np.array([shapely.Polygon(r) for r in rings], dtype=object)
+
+
+def _flat_polygons(geom) -> list:
+    """The polygons in a shapely geometry (collections flattened; lines and points dropped)."""
+    if geom.geom_type == "Polygon":
+        return [geom]
+    return [p for g in getattr(geom, "geoms", []) for p in _flat_polygons(g)]
 
 
 def _signed_area(p: np.ndarray) -> float:
@@ -946,7 +982,8 @@ class _Assembly:
         k = int(np.argmin([p.distance(kp) for p in pieces]))
         keep = pieces[k]
         beyond = shapely.union_all([p for j, p in enumerate(pieces) if j != k])
-        polys = _polygons([self.v2[self.faces[f]] for f in faces])
+        # a face whose rulings cross is a bow tie: clip its valid form (two triangles)
+        polys = shapely.make_valid(_polygons([self.v2[self.faces[f]] for f in faces]))
         area = shapely.area(polys)
         out_area = shapely.area(shapely.intersection(polys, beyond))
         small = self.tol * self.tol * 1e2
@@ -959,8 +996,8 @@ class _Assembly:
             if a - ob <= small:
                 continue
             clipped = shapely.intersection(polys[k], keep)
-            for geom in getattr(clipped, "geoms", [clipped]):
-                if geom.geom_type != "Polygon" or geom.area <= small:
+            for geom in _flat_polygons(clipped):
+                if geom.area <= small:
                     continue
                 ring = self._snap(np.asarray(geom.exterior.coords)[:-1], self.faces[f], path2, path_ids)
                 if len(ring) >= 3:
@@ -1486,7 +1523,7 @@ class Sheet:
             else:
                 opts.append(None)
             geo = added_geometry(j, ac, inner, paper, lift=lambda p, f=faces: asm.lift(p, f),
-                                 field_path=fp)
+                                 others=(asm.seg_a, asm.seg_b, asm.seg_crease), field_path=fp)
             hit = _segments_cross(geo.x2d, asm.seg_a, asm.seg_b)
             if len(hit):
                 raise GeometryError(f"the crease crosses crease[{asm.seg_crease[int(hit[0, 1])]}]",
@@ -1570,6 +1607,11 @@ class SheetReport(DevelopabilityReport):
             if c["crease"] > 0 and c["undefined_rulings"]:
                 out.append(f"crease[{c['crease']}]: {c['undefined_rulings']} outer rulings undefined"
                            " (k sin(alpha) = 0 with torsion: an inflection of the fold)")
+        for c in self.creases:
+            if c.get("fans_crossed"):
+                out.append(f"crease[{c['crease']}] crosses {c['fans_crossed']} ruling fan(s) of"
+                           f" crease[{c['on']}] (at its knots, where that surface is planar: the"
+                           " crease cannot fold there, which is not modelled)")
         if self.gap_max > self.tolerance.isometry_mm:
             out.append(f"a gap of {self.gap_max:.3g} mm opens along the straight extension of an"
                        " added crease (its end lies inside the sheet; extend it to the outline)")
@@ -1733,7 +1775,8 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
             "cost_tau": cost_tau(g), "cost_beta_deg": float(np.degrees(cost_beta(g))),
             "undefined_rulings": int(g.undefined.sum()), "ends": list(g.end_kind),
             "gaps": list(g.gaps), "geodesic_error": g.geodesic_error,
-            "optimisation": None if opt is None else opt.to_dict(), "samples": int(g.curved.sum())})
+            "optimisation": None if opt is None else opt.to_dict(), "samples": int(g.curved.sum()),
+            "fans_crossed": g.fans_crossed})
     fl_avg, fl_max = mean_max(flat, between)
     l_avg, l_max = mean_max(flat, between & (mesh.face_side == "L"))
     r_avg, r_max = mean_max(flat, between & (mesh.face_side == "R"))

@@ -37,7 +37,8 @@ def test_help_on_every_command(runner, args):
 def test_example_list_and_no_overwrite(runner, spec):
     listed = runner.invoke(main, ["example", "--list"])
     assert set(listed.output.split()) == {"one-crease", "one-crease-3d", "one-crease-curves",
-                                          "one-crease-rulings", "s-crease"}
+                                          "one-crease-rulings", "s-crease", "three-creases",
+                                          "added-optimize"}
     again = runner.invoke(main, ["example", "one-crease", "-o", str(spec.parent)])
     assert again.exit_code == 2 and "--overwrite" in again.output
     assert runner.invoke(main, ["example", "one-crease", "-o", str(spec.parent), "--overwrite"]).exit_code == 0

@@ -21,8 +21,9 @@ def example_dict(name="one-crease.toml"):
 def test_bundled_examples_load_and_pass(name, tmp_path):
     path = tmp_path / name
     path.write_bytes((resources.files("curvedfold") / "examples" / name).read_bytes())
-    model = cf.load_spec(path)
-    assert isinstance(model, cf.FoldModel)
+    spec = cf.read_spec(path)
+    model = spec.model()
+    assert isinstance(model, cf.Sheet if spec.added or spec.trims else cf.FoldModel)
     assert model.name == name[:-5]
     assert model.report().ok
 
@@ -123,7 +124,7 @@ def test_alpha_out_of_range_names_alpha_deg(tmp_path):
     (lambda d: d["crease"][0].update(start=[1.0]), "crease[0].start"),
     (lambda d: d["paper"].update(width=-1), "paper.width"),
     (lambda d: d.update(crease=[]), "crease"),
-    (lambda d: d["crease"].append(dict(d["crease"][0])), "crease[1]"),
+    (lambda d: d["crease"].append(dict(d["crease"][0])), "crease[1].mode"),
 ])
 def test_other_bad_fields(tmp_path, mutate, path):
     data = example_dict()
