@@ -137,6 +137,36 @@ def sweep_rates(n_alpha: int, n_tau: int) -> tuple[float, float]:
     return chunked, time.perf_counter() - t
 
 
+def three_creases_spec():
+    from importlib import resources
+
+    return cf.read_spec(resources.files("curvedfold") / "examples" / "three-creases.toml")
+
+
+def three_creases_build(spec):
+    from curvedfold.multicrease import Sheet
+
+    sheet = Sheet(spec.model().model, spec.added, spec.trims)
+    sheet.mesh()
+    return sheet.report()
+
+
+def optimisation_case():
+    from importlib import resources
+
+    spec = cf.read_spec(resources.files("curvedfold") / "examples" / "added-optimize.toml")
+    return spec, spec.model().optimisations[0].evaluations
+
+
+def optimisation_run(spec):
+    from curvedfold.multicrease import _primary_surfaces, optimize
+
+    added = spec.added[0]
+    settings = dict(added.optimize)
+    inner = _primary_surfaces(spec.model().model)[(0, added.side)]
+    return optimize(added, inner, spec.paper, index=1, cost=settings.pop("cost"), **settings)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
@@ -166,6 +196,12 @@ def main(argv=None) -> int:
     mesh = cf.FoldModel(PAPER, (crease(100),)).mesh()
     rows.append(("self-collision check of one N=100 frame", median_ms(lambda: self_intersections(mesh), rep),
                  float("nan")))
+    three = three_creases_spec()
+    rows.append(("three creases (bundled example), N=100: sheet mesh + report",
+                 median_ms(lambda: three_creases_build(three), max(3, rep // 3)), float("nan")))
+    opt_spec, evaluations = optimisation_case()
+    rows.append((f"optimisation of bundled added-optimize ({evaluations} evaluations, local search)",
+                 median_ms(lambda: optimisation_run(opt_spec), max(1, rep // 10)), float("nan")))
 
     import subprocess
     import tempfile

@@ -303,6 +303,9 @@ class Spec:
             return model
         from .multicrease import Sheet
 
+        built = self.__dict__.get("_sheet")  # the sheet built when the spec was checked
+        if built is not None and built.model.method == model.method:
+            return built
         return Sheet(model, self.added, self.trims)
 
     def fold_motion(self, **overrides):
@@ -387,10 +390,12 @@ def _spec(data: Any, source: str) -> Spec:
     spec = Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source,
                 motion=motion, method=method, added=added, trims=trims)
     if added or trims:  # build the sheet now, so that a bad added crease or trim is a spec error
+        sheet = spec.model()
         try:
-            spec.model()._built  # noqa: B018
+            sheet._built  # noqa: B018
         except GeometryError as err:
             raise _Invalid(err.field or "crease", err.detail) from err
+        object.__setattr__(spec, "_sheet", sheet)  # and keep it (an optimisation runs once)
     return spec
 
 

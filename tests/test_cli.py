@@ -134,3 +134,29 @@ def test_geometry_error_is_one_line_exit_2(runner, spec, tmp_path):
     assert "crease[0].alpha_deg" in result.output and "0 < alpha < 90" in result.output
     assert not list((tmp_path / "o").iterdir())
     no_traceback(result)
+
+
+def test_several_creases_through_the_cli(runner, tmp_path):
+    work = tmp_path / "work"
+    for name in ("three-creases", "added-optimize"):
+        assert runner.invoke(main, ["example", name, "-o", str(work)]).exit_code == 0
+    out = tmp_path / "out"
+    built = runner.invoke(main, ["build", str(work / "three-creases.toml"), "-o", str(out)])
+    assert built.exit_code == 0, built.output
+    for suffix in OUTPUTS + ("motion.glb", "motion.fold", "motion.svg", "motion.json"):
+        assert (out / f"three-creases.{suffix}").stat().st_size > 0
+    report = json.loads((out / "three-creases.report.json").read_text())
+    assert report["ok"] and [c["crease"] for c in report["creases"]] == [0, 1, 2]
+    assert "per crease (Tables 8-1, 8-2" in built.output
+    checked = runner.invoke(main, ["check", str(work / "added-optimize.toml")])
+    assert checked.exit_code == 0, checked.output
+    assert re.search(r"crease\[1\] optimised \(local, \d+ evaluations\): crossing [0-9.e+]+ -> 0", checked.output)
+    # an added crease naming a crease that does not exist: exit 2, one line naming the field
+    bad = work / "bad.toml"
+    bad.write_text((work / "three-creases.toml").read_text().replace("on = 0\nside = \"right\"", "on = 7\nside = \"right\""))
+    result = runner.invoke(main, ["check", str(bad)])
+    assert result.exit_code == 2
+    assert "bad.toml: crease[2].on: expected the index of an earlier crease" in result.output
+    no_traceback(result)
+    study = runner.invoke(main, ["study", str(work / "three-creases.toml"), "--samples", "60,100"])
+    assert study.exit_code == 0 and "Isometry" in study.output

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings",
+MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings", "curvedfold.multicrease",
            "curvedfold.mesh", "curvedfold.developability", "curvedfold.spec"]
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -31,7 +31,7 @@ def test_readme_study_tables_are_what_study_prints(tmp_path):
     blocks = readme_blocks("printed by")
     assert blocks, "the README quotes at least one command's output"
     runner = CliRunner()
-    for name in ("one-crease", "s-crease"):
+    for name in ("one-crease", "s-crease", "three-creases"):
         assert runner.invoke(main, ["example", name, "-o", str(tmp_path / "work")]).exit_code == 0
     for command, quoted in blocks:
         args = command.split()
