@@ -19,29 +19,47 @@ developable surface there, and makes a new surface beyond it (8.1.2):
 4. Folding angle (8.1.2 asks for the angle between N and the inner rulings
    projected to the normal plane; this is the same angle, written without a
    projection): with ``N_s`` the unit vector in the inner surface normal to T
-   pointing away from the inner side, and ``n_s = T x N_s``, the curvature
-   vector splits into ``k cos(alpha) = kappa . N_s`` (the geodesic curvature,
-   which must equal the 2D curvature of the spline: a check, reported) and
-   ``k sin(alpha) = +- kappa . n_s`` (the normal curvature). So
+   pointing to the right of the added crease and ``n_s = T x N_s``, the
+   curvature vector splits into ``k cos(alpha) = kappa . N_s`` (the geodesic
+   curvature, which must equal the 2D curvature of the spline: a check,
+   reported as ``geodesic_error``) and ``k sin(alpha) = +- kappa . n_s`` (the
+   normal curvature; + where the inner side is the crease's left). So
    ``alpha = atan(k_n / k2d)`` with the sign of DESIGN.md (alpha > 0 is a
    mountain, seen from the front), and k sin(alpha), the denominator of
-   (2.8), (2.9), is the normal curvature itself.
+   (2.8), (2.9), is the normal curvature itself. Everything is computed in
+   the physical frame (a valley primary is already mirrored), where (2.8) to
+   (2.11) hold unchanged.
 5. The inner ruling angle is exact (the inner surface's ruling reversed,
    8.1.2: ``r_L^Rj = -r_Ri``); adding (2.8) and (2.9) gives the outer one,
    ``cot beta_out = 2 tau / (k sin alpha) - cot beta_in``; 3D and 2D outer
-   rulings by (2.10), (2.11), cast to the outline.
-
+   rulings by (2.10), (2.11), cast to the outline. Where k sin(alpha) = 0
+   (the sheet flat there) the outer rulings continue the inner ones.
+6. Knots: the cubic B-spline's third derivative jumps at t = 1 and 2, so the
+   torsion and the outer ruling angle jump there (by tens of degrees for a
+   spline that only approximates a circle). A vertex at each knot carries two
+   outer rulings, the left and right limits, and the planar fan between them
+   (the smooth surface's cone at that point is a planar sector: both limits
+   lie in the outer tangent plane there). Its inner side gets a ruling too,
+   interpolated between its two neighbours from a point on the inner crease's
+   chord, so its angle sum closes. A crossing within 2 % of a spacing of a
+   knot carries the fan itself. Knots and cut ends sit on the smooth lifted
+   curve (the polynomial fit), not on the chordal mesh: the outer rulings are
+   made for the curve, and a point on a chord would be off it by the chord's
+   sag, a first-order angle defect.
 A crease's mountain or valley is not a free choice here: the inner surface
 and the 2D curve fix alpha. A spec's ``assignment`` for an added crease is
 checked against it.
 
-Crease ends (8.1.1): where the spline crosses the outline, the crease is cut
-there. Where it ends inside the sheet, it is extended straight along its end
-tangent to the outline, as in the core; the outer side there is one flat
-face (the plane of the last outer ruling and the end tangent), the inner side
-stays the curved surface it lies on, and the two do not meet: the mesh gets a
-slit along the extension and :attr:`AddedGeometry.gaps` measures it (figure
-8-5 (c)). Faces on both sides stay isometric to their pieces of the sheet.
+Crease ends (8.1.1): where the spline crosses the outline between two rulings
+of its surface, the crease is cut there. Where it ends inside the sheet, it is
+extended straight along its end tangent to the outline, as in the core
+(``"extension"``); where it runs past the last ruling of its surface, over a
+flat end face of the crease it lies on, it goes on there (``"flat"``). In both
+cases the outer side there is one flat face (the plane of the last outer
+ruling and the end tangent), the inner side stays the surface it lies on, and
+the two do not meet: the mesh gets a slit along that stretch and
+:attr:`AddedGeometry.gaps` measures it (figure 8-5 (c)). Faces on both sides
+stay isometric to their pieces of the sheet.
 
 Assembly: the sheet starts as the primary's mesh. Each added crease cuts the
 faces of its surface along its 2D path (faces clipped with shapely, new
@@ -52,8 +70,18 @@ rigid map. Trims cut every face the same way and add nothing. Creases are
 processed in the order given; each must lie on a surface already built.
 
 Costs (8.1.3): :func:`cost_area` (7.1), :func:`cost_tau` (7.2),
-:func:`cost_beta` (7.3); :func:`try_move` (input mode ii) and
-:func:`optimize` (mode iii: the thesis's local search, or a scipy method).
+:func:`cost_beta` (7.3), and :func:`cost_pairs` (every crossing pair, which
+Cost_A misses when rulings cross far from their neighbours); :func:`try_move`
+(input mode ii) and :func:`optimize` (mode iii: the thesis's local search, or
+a scipy method), both per crease on its surface.
+
+Limits. A fan at a knot of an added crease is planar; a further crease that
+crosses it could not fold there (its normal curvature is 0 on the fan), which
+is not modelled: the derivative fits stop at the fan and the report fails the
+design, naming the crease (``fans_crossed``). A face whose rulings cross is a
+bow tie; a trim through it clips its valid pieces, which have no consistent
+fold. The sheet is built one design at a time (a motion loops over frames in
+Python); the primary's own construction stays batched.
 """
 
 from __future__ import annotations

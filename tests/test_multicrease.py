@@ -207,7 +207,7 @@ def test_a_crease_across_a_fan_is_reported():
 
 # -- ends --------------------------------------------------------------------------------------------
 
-def test_an_end_inside_the_sheet_is_extended_and_its_gap_reported():
+def test_an_end_inside_the_sheet_is_extended_and_its_gap_reported(tmp_path):
     model = cone(100)
     pts = concentric(190.0, (10.0, 60.0))          # starts inside the sheet
     sheet = Sheet(model, (AddedCrease.from_points(pts, on=0, side="right"),))
@@ -224,6 +224,9 @@ def test_an_end_inside_the_sheet_is_extended_and_its_gap_reported():
     start = np.flatnonzero(np.linalg.norm(mesh.vertices_2d - g.x2d[0], axis=1) < 1e-9)
     assert len(start) == 2
     assert np.linalg.norm(np.subtract(*mesh.vertices_3d[start])) == pytest.approx(g.gaps[0], rel=0.2)
+    # the FOLD library still finds every face from the edges and 2D coordinates
+    (res,) = fold_library_check([export(sheet, tmp_path / "slit.fold")])
+    assert res["faces_not_found"] == 0 and res["worst_isometry"] < 1e-3
 
 
 # -- costs and optimisation -----------------------------------------------------------------------------
