@@ -791,20 +791,7 @@ def _near_plane(inner: Surface, i: int, y2, y3, p2):
 def cost_area(geo: AddedGeometry) -> float:
     """Cost_A (7.1): total area, mm^2, of the triangles ``I Y_i Y_i+1`` between neighbouring
     outer rulings that cross at ``I`` (``Y`` their ends)."""
-    o = geo.outer
-    o0, o1 = o.origin_2d[:-1], o.origin_2d[1:]
-    y0, y1 = o.end_2d[:-1], o.end_2d[1:]
-    d0, d1 = y0 - o0, y1 - o1
-    den = _cross2(d0, d1)
-    w = o1 - o0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = _cross2(w, d1) / den
-        b = _cross2(w, d0) / den
-    fan = o.vertex[:-1] == o.vertex[1:]            # two rulings of one knot vertex: never cross
-    hit = ~fan & (np.abs(den) > 1e-300) & (a > 0) & (a < 1) & (b > 0) & (b < 1)
-    p = o0 + np.where(hit, a, 0.0)[:, None] * d0
-    area = 0.5 * np.abs(_cross2(y0 - p, y1 - p))
-    return float(np.where(hit, area, 0.0).sum())
+    return _surface_cost_a(geo.outer)
 
 
 def cost_tau(geo: AddedGeometry) -> float:
@@ -1703,6 +1690,7 @@ def _clip_to(region, origin, end) -> np.ndarray:
 
 
 def _surface_cost_a(o: Surface) -> float:
+    """Cost_A (7.1) of a surface's rulings: neighbours that cross (not two of one fan)."""
     o0, o1 = o.origin_2d[:-1], o.origin_2d[1:]
     y0, y1 = o.end_2d[:-1], o.end_2d[1:]
     d0, d1 = y0 - o0, y1 - o1
@@ -1717,7 +1705,6 @@ def _surface_cost_a(o: Surface) -> float:
 
 
 def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
-    import shapely
     from shapely.geometry import Polygon
 
     from .developability import angle_sum_errors, face_flatness, face_isometry
