@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import curvedfold as cf
 import curvedfold.multicrease as mc
@@ -434,3 +436,67 @@ def test_reused_surface_is_refused():
     with pytest.raises(GeometryError, match="already carries crease\\[1\\]") as err:
         Sheet(model, (a, a)).mesh()
     assert err.value.field == "crease[2].on"
+
+
+def test_a_valley_primary_mirrors_the_whole_sheet():
+    """DESIGN.md: a valley is the mirror image through z = 0; the added creases' folds
+    follow, so mountains and valleys swap on every crease."""
+    data = example("three-creases")
+    for c in data["crease"][1:]:
+        del c["assignment"]
+    mountain = spec_from_dict(data, source="m.toml").model()
+    data["crease"][0]["assignment"] = "valley"
+    valley = spec_from_dict(data, source="v.toml").model()
+    assert [g.assignment for g in mountain.geometries] == ["valley", "valley"]
+    assert [g.assignment for g in valley.geometries] == ["mountain", "mountain"]
+    a, b = mountain.mesh(), valley.mesh()
+    np.testing.assert_allclose(b.vertices_2d, a.vertices_2d, atol=1e-12)
+    np.testing.assert_allclose(b.vertices_3d, a.vertices_3d * [1.0, 1.0, -1.0], atol=1e-9)
+    np.testing.assert_allclose(b.edge_fold_angle, -a.edge_fold_angle, atol=1e-9)
+
+
+def test_added_creases_on_the_exact_primary():
+    data = example("three-creases")
+    data["mesh"] = {"method": "exact"}
+    sheet = spec_from_dict(data, source="e.toml").model()
+    assert sheet.model.method == "exact"
+    report = sheet.report()
+    assert report.ok and report.isometry_max < 1e-4
+    # the primary's faces away from the added creases are the exact construction's: planar
+    # to rounding (those cut by an added crease hold its points on the smooth curve)
+    mesh = sheet.mesh()
+    paths = sheet._built[3]
+    on_added = np.zeros(len(mesh.vertices_2d), dtype=bool)
+    on_added[np.concatenate([paths[1], paths[2]])] = True
+    touches = np.add.reduceat(on_added[mesh.face_indices], mesh.face_offsets[:-1]) > 0
+    untouched = mesh.face_between_rulings & (mesh.face_crease == 0) & ~touches
+    assert untouched.sum() > 20
+    assert face_flatness(mesh)[untouched].max() < 1e-9
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(offset=st.floats(35.0, 65.0), bend=st.floats(-12.0, 12.0), side=st.sampled_from(["left", "right"]))
+def test_random_added_creases_build_or_say_why(offset, bend, side):
+    """An added crease drawn as an offset of the primary, bent by a random amount: either a
+    one-line error naming the crease, or a sheet whose coordinates are finite, whose faces
+    cover the paper once and which is isometric to its pattern wherever no rulings cross."""
+    model = spec_from_dict(example("one-crease"), source="one.toml").model()
+    x, n2 = model.crease.X2d, model.crease.N2d
+    sign = -1.0 if side == "left" else 1.0
+    s = np.linspace(0.0, 1.0, len(x))
+    pts = x + sign * (offset + bend * np.sin(np.pi * s))[:, None] * n2
+    inside = np.flatnonzero(PAPER.contains(pts))
+    if len(inside) < 10:
+        return
+    pts = pts[max(inside[0] - 4, 0): inside[-1] + 5]
+    try:
+        sheet = Sheet(model, (AddedCrease.from_points(pts, on=0, side=side),))
+        mesh, report = sheet.mesh(), sheet.report()
+    except GeometryError as err:
+        assert err.field.startswith("crease[1]") and "\n" not in str(err)
+        return
+    assert np.all(np.isfinite(mesh.vertices_3d))
+    if report.crossings == 0 and not report.creases[1]["fans_crossed"]:
+        area = sum(shapely.Polygon(mesh.vertices_2d[f]).area for f in mesh.faces)
+        assert area == pytest.approx(PAPER.area, rel=1e-9)
+        assert report.isometry_max < 1e-3
