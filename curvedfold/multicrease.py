@@ -332,6 +332,14 @@ class AddedGeometry:
     #: fans of the inner surface the crease crosses (see the module docstring, Limits)
     fans_crossed: int = 0
 
+    @cached_property
+    def flat_ratio(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, 2 tau / (k sin alpha))`` at the outer rulings (increasing t): what a flat
+        state of the same crease takes as its limit (see :func:`added_geometry`)."""
+        t = self.t[self.outer.vertex]
+        ratio = 1.0 / np.tan(self.beta_out) + 1.0 / np.tan(self.beta_in)
+        return t, ratio
+
     @property
     def outer_side(self) -> str:
         return "left" if self.inner_side == "right" else "right"
@@ -496,7 +504,7 @@ def _interpolated_ruling(inner: Surface, i: int, p2: np.ndarray):
     return x2, x3, x3 + dist * d3, d2 / dist, d3
 
 
-def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3) -> dict:
+def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3, limit=None) -> dict:
     """Frames and parameters of an added crease at some points (steps 3-5 of the module
     docstring): 3D derivatives ``d1..d3`` of the lifted curve and 2D ones ``c1, c2`` of
     the spline in its parameter, the inner surface's unit rulings ``in2, in3`` there."""
@@ -529,7 +537,7 @@ def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3) -> dict:
     y = k * sin_a
     small = np.abs(y) <= 1e-9 * np.maximum(np.abs(k2d), 1e-12)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(small, 0.0, 2.0 * tau / np.where(small, 1.0, y))
+        ratio = np.where(small, 0.0 if limit is None else limit, 2.0 * tau / np.where(small, 1.0, y))
     beta_out = np.arctan2(1.0, ratio - cos_bi / sin_bi)       # (2.8) + (2.9)
     out = sign                                                # outer: the crease's right / left
     r2 = np.cos(beta_out)[:, None] * T2d + out * np.sin(beta_out)[:, None] * N2d
@@ -541,14 +549,17 @@ def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3) -> dict:
 
 
 def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, lift=None,
-                   others=None, field_path: str = "") -> AddedGeometry:
+                   others=None, flat_limit=None, field_path: str = "") -> AddedGeometry:
     """Compute an added crease on its surface (8.1.2); ``index`` is its crease id.
 
     ``lift(points_2d) -> points_3d`` places the two outline ends on the inner
     surface (the sheet's mesh does this); without it they are placed in the
     plane of the nearest crossed ruling, which is all a cost evaluation needs.
     ``others = (a, b, crease)``: segments of the creases already on the sheet, which
-    the crease's path must not cross.
+    the crease's path must not cross. ``flat_limit = (t, ratio)``: where the sheet is
+    flat (k sin(alpha) = 0) the outer rulings take ``2 tau / (k sin alpha) = ratio``
+    interpolated at the spline parameter (a motion's flat end: the limit along the
+    path); without it they continue the inner rulings.
     """
     fp = field_path or f"crease[{index}]"
     control = np.asarray(crease.control_points, dtype=float)
@@ -588,8 +599,11 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
                             f" its rulings at vertices {int(inner.vertex[i[gap]])} and"
                             f" {int(inner.vertex[i[gap + 1]])}", field=f"{fp}.points")
     if step[0] < 0:  # run along the crease it lies on: reverse the spline
+        if flat_limit is not None:
+            flat_limit = (T_END - flat_limit[0][::-1], flat_limit[1][::-1])
         return added_geometry(index, replace(crease, control_points=control[::-1].copy()), inner,
-                              paper, lift=lift, others=others, field_path=field_path)
+                              paper, lift=lift, others=others, flat_limit=flat_limit,
+                              field_path=field_path)
     x2d_r = curve(t)
     x3d_r = inner.origin_3d[i] + s[:, None] * inner.direction_3d[i]
     curved = (t >= 0.0) & (t <= T_END)
@@ -610,8 +624,9 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
     group = span * (len(fans) + 1) + piece
     fans_crossed = int(np.sum((fans >= i[c].min()) & (fans < i[c].max())))
     d1, d2, d3 = _local_derivatives(tc, x3d_r[c], order=3, width=5, group=group)
+    limit = None if flat_limit is None else np.interp(tc, *flat_limit)
     fr = _crease_frame(crease.side, d1, d2, d3, spline.derivative(1)(tc), spline.derivative(2)(tc),
-                       inner.direction_2d[i[c]], inner.direction_3d[i[c]])
+                       inner.direction_2d[i[c]], inner.direction_3d[i[c]], limit)
     knots = [kn for kn in (1.0, 2.0) if tc[0] < kn < tc[-1]
              and np.sum(tc < kn) >= 3 and np.sum(tc > kn) >= 3]
     on_knot = {}       # crossing (index into c) that lies on a knot
@@ -1482,6 +1497,8 @@ class Sheet:
     model: object
     added: tuple = ()
     trims: tuple = ()
+    #: per added crease, the ``flat_limit`` of :func:`added_geometry` (a motion's flat end)
+    flat_limits: tuple = ()
 
     @property
     def name(self) -> str:
@@ -1537,8 +1554,10 @@ class Sheet:
                 ac = replace(ac, control_points=res.control_points, optimize=None)
             else:
                 opts.append(None)
+            limit = self.flat_limits[j - 1] if j - 1 < len(self.flat_limits) else None
             geo = added_geometry(j, ac, inner, paper, lift=lambda p, f=faces: asm.lift(p, f),
-                                 others=(asm.seg_a, asm.seg_b, asm.seg_crease), field_path=fp)
+                                 others=(asm.seg_a, asm.seg_b, asm.seg_crease), flat_limit=limit,
+                                 field_path=fp)
             hit = _segments_cross(geo.x2d, asm.seg_a, asm.seg_b)
             if len(hit):
                 raise GeometryError(f"the crease crosses crease[{asm.seg_crease[int(hit[0, 1])]}]",
@@ -1827,11 +1846,28 @@ class SheetMotion(FoldMotion):
     primary: object = None
 
     @cached_property
+    def _flat_limits(self) -> tuple:
+        """The outer rulings' limit at a flat frame: those of the sheet folded by a
+        thousandth of the design (the ratio 2 tau / (k sin alpha) has a finite limit)."""
+        c = self.model.model.crease
+        if c.mode == "rectified":
+            return ()
+        near = c.states(alpha_scale=np.array([1e-3]), alpha_shift=np.zeros(1), tau_scale=np.array([1e-3]))
+        sheet = replace(self.model, model=self.model.model.replace(creases=(near[0],)))
+        try:
+            return tuple(g.flat_ratio for g in sheet.geometries)
+        except GeometryError:
+            return ()
+
+    @cached_property
     def sheets(self) -> list[Sheet]:
         out = []
         for f in range(len(self.t)):
             try:
-                out.append(replace(self.model, model=self.frames[f]))
+                frame = self.frames[f]
+                flat = bool(np.all(np.asarray(frame.crease.alpha) == 0.0))
+                out.append(replace(self.model, model=frame,
+                                   flat_limits=self._flat_limits if flat else ()))
                 out[-1]._built  # noqa: B018  (build now: name the frame that fails)
             except GeometryError as err:
                 raise GeometryError(f"frame {f} (t = {self.t[f]:.3g}): {err.detail}",

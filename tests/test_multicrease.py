@@ -349,6 +349,21 @@ def test_motion_recomputes_the_added_creases_every_frame():
     assert summary["first_crossing_frame_of_added"]["crease[2]"] is not None
 
 
+def test_flat_end_of_a_motion_takes_the_limit_of_the_outer_rulings():
+    """At the flat frame k sin(alpha) = 0: the outer rulings continue those of the frames
+    before it (the limit along the path), not the inner rulings straight across."""
+    sheets = three_creases(100).motion(frames=21, to="flat").sheets
+    last, before = sheets[-1].geometries[0], sheets[-2].geometries[0]
+    t_last = last.t[last.outer.vertex]
+    t_before = before.t[before.outer.vertex]
+    single = np.bincount(before.outer.vertex)[before.outer.vertex] == 1   # not a knot's fan
+    near = np.interp(t_last, t_before[single], before.beta_out[single])
+    keep = np.bincount(last.outer.vertex)[last.outer.vertex] == 1
+    assert np.degrees(np.abs(last.beta_out - near)[keep]).max() < 0.5
+    straight = np.pi - last.beta_in
+    assert np.degrees(np.abs(straight - near)[keep]).max() > 5.0
+
+
 # -- exports ----------------------------------------------------------------------------------------------
 
 def test_exports_pass_the_independent_readers(tmp_path):
