@@ -87,14 +87,37 @@ def load(path: Path, method: str | None = None):
 
 
 def load_spec_file(path: Path, method: str | None = None):
-    """Read and check a spec file (a :class:`curvedfold.spec.Spec`); ``method`` overrides [mesh]."""
+    """Read and check a spec file (a :class:`curvedfold.spec.Spec`); ``method`` overrides [mesh].
+
+    An added crease that optimises when the spec is loaded shows its evaluations on a
+    terminal."""
     from dataclasses import replace
 
     from curvedfold.spec import read_spec
 
-    with library_errors():
+    with library_errors(), optimisation_progress(path):
         spec = read_spec(path)
     return spec if method is None else replace(spec, method=method)
+
+
+@contextmanager
+def optimisation_progress(path: Path):
+    """Report an added crease's optimisation on stderr when it is a terminal."""
+    if not sys.stderr.isatty():
+        yield
+        return
+    from curvedfold.multicrease import OPTIMISATION_PROGRESS
+
+    def hook(crease, done, limit):
+        click.echo(f"\r{path.name}: optimising crease[{crease}]: {done} evaluations (at most"
+                   f" {limit})", nl=False, err=True)
+
+    token = OPTIMISATION_PROGRESS.set(hook)
+    try:
+        yield
+    finally:
+        OPTIMISATION_PROGRESS.reset(token)
+        click.echo("\r\033[K", nl=False, err=True)
 
 
 def check_targets(targets, overwrite: bool) -> None:

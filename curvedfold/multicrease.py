@@ -87,6 +87,7 @@ Python); the primary's own construction stays batched.
 from __future__ import annotations
 
 import math
+from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Sequence
@@ -1368,6 +1369,11 @@ def _costs_of(crease: AddedCrease, inner: Surface, paper, index: int, names) -> 
 _ALPHA_LIMIT = math.radians(85.0)
 
 
+#: called as ``hook(crease_index, evaluations, max_evaluations)`` while a Sheet optimises
+#: an added crease (a CLI sets it to show progress; the library itself never prints)
+OPTIMISATION_PROGRESS: ContextVar = ContextVar("curvedfold_optimisation_progress", default=None)
+
+
 def try_move(crease: AddedCrease, inner: Surface, paper, *, point: int, delta, cost: str = "crossing",
              index: int = 1) -> tuple[AddedCrease, bool]:
     """Input mode (ii) of 8.1.1: move control point ``point`` by ``delta`` only if the cost
@@ -1548,6 +1554,10 @@ class Sheet:
             faces = asm.faces_of(*key)
             if ac.optimize:
                 settings = dict(ac.optimize)
+                hook = OPTIMISATION_PROGRESS.get()
+                if hook is not None:
+                    limit = settings.get("max_evaluations", 4000)
+                    settings["progress"] = lambda n, j=j, limit=limit: hook(j, n, limit)
                 res = optimize(ac, inner, paper, index=j, cost=settings.pop("cost", "crossing"),
                                **settings)
                 opts.append(res)

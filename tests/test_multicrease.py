@@ -515,3 +515,15 @@ def test_random_added_creases_build_or_say_why(offset, bend, side):
         area = sum(shapely.Polygon(mesh.vertices_2d[f]).area for f in mesh.faces)
         assert area == pytest.approx(PAPER.area, rel=1e-9)
         assert report.isometry_max < 1e-3
+
+
+def test_optimisation_reports_progress_to_a_hook():
+    calls = []
+    token = mc.OPTIMISATION_PROGRESS.set(lambda crease, done, limit: calls.append((crease, done, limit)))
+    try:
+        sheet = spec_from_dict(example("added-optimize"), source="x.toml").model()
+    finally:
+        mc.OPTIMISATION_PROGRESS.reset(token)
+    assert calls and all(c == 1 and lim == 4000 for c, _, lim in calls)
+    assert [d for _, d, _ in calls] == sorted(d for _, d, _ in calls)
+    assert calls[-1][1] <= sheet.optimisations[0].evaluations
