@@ -6,8 +6,38 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, frames_option, library_errors, load_spec_file, overwrite_option,
-                      say, spec_argument, to_option)
+from ._common import (check_targets, fail_input, frames_option, library_errors, load_spec_file,
+                      overwrite_option, say, spec_argument, to_option)
+
+
+def added_graphs(spec, index: int, frames: int | None, to: str | None) -> bytes:
+    """The graphs of added crease ``index`` (8.1.1: the parameter graphs of an added crease),
+    with frames, several frames over each other."""
+    import numpy as np
+
+    from curvedfold.exchange.svg import parameter_graphs
+
+    sheet = spec.model()
+    if not hasattr(sheet, "geometries") or not 1 <= index <= len(sheet.geometries):
+        n = len(getattr(sheet, "geometries", ()))
+        fail_input(f"{spec.source}: --crease {index}: the spec has creases 0 to {n}")
+
+    def series(g):
+        return {"k": g.k, "k2d": g.k2d, "tau": g.tau, "alpha": np.degrees(g.alpha),
+                "beta_L": np.degrees(g.beta_left), "beta_R": np.degrees(g.beta_right)}
+
+    states = [("design", sheet.geometries[index - 1], 2.0)]
+    if frames:
+        motion = spec.fold_motion(frames=frames, to=to)
+        for f, frame in enumerate(motion.sheets):
+            if f:
+                states.append((f"frame {f}" if f in (1, motion.n_frames - 1) else "",
+                               frame.geometries[index - 1], 0.6))
+    units = {"k": "1/mm", "k2d": "1/mm", "tau": "1/mm", "alpha": "deg", "beta_L": "deg", "beta_R": "deg"}
+    data = [(label, g.s, series(g), w) for label, g, w in states]
+    panels = [(name, units[name], [(label, s, v[name], w) for label, s, v, w in data]) for name in units]
+    return parameter_graphs(panels, title=f"{spec.name}: added crease[{index}] along its arc length"
+                            " (physical frame: alpha < 0 is a valley)")
 
 
 def graphs(spec, frames: int | None, to: str | None) -> bytes:
@@ -57,12 +87,14 @@ def graphs(spec, frames: int | None, to: str | None) -> bytes:
               help="The SVG file to write.")
 @frames_option
 @to_option
+@click.option("--crease", "crease", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Which crease: 0 the primary, 1, 2, ... an added crease.")
 @overwrite_option
-def command(spec, out_file, frames, to, overwrite):
+def command(spec, out_file, frames, to, crease, overwrite):
     """Draw k, k2d, tau, alpha, beta_L and beta_R along the crease of SPEC (thesis
     figure 6-5 (c)): before and after rectification with sections (i) and (ii)
     shaded, and with --frames the graphs of several motion frames over each other
-    (the design thick)."""
+    (the design thick). --crease N draws added crease N of a sheet instead."""
     from curvedfold.exchange import write_atomic
 
     parsed = load_spec_file(spec)
@@ -70,7 +102,7 @@ def command(spec, out_file, frames, to, overwrite):
     if frames is None and parsed.motion is not None:
         frames = parsed.motion["frames"]
     with library_errors():
-        data = graphs(parsed, frames, to)
+        data = graphs(parsed, frames, to) if crease == 0 else added_graphs(parsed, crease, frames, to)
     out_file.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(out_file, data)
     say(f"wrote {out_file}")

@@ -334,6 +334,21 @@ class AddedGeometry:
     fans_crossed: int = 0
 
     @cached_property
+    def s(self) -> np.ndarray:
+        """Arc length along the 2D crease path at each outer ruling, mm."""
+        along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(self.x2d, axis=0), axis=1))]
+        return along[self.outer.vertex]
+
+    @property
+    def beta_left(self) -> np.ndarray:
+        """beta_L at each outer ruling (the inner side's for a crease on a right side)."""
+        return self.beta_in if self.crease.side == "right" else self.beta_out
+
+    @property
+    def beta_right(self) -> np.ndarray:
+        return self.beta_out if self.crease.side == "right" else self.beta_in
+
+    @cached_property
     def flat_ratio(self) -> tuple[np.ndarray, np.ndarray]:
         """``(t, 2 tau / (k sin alpha))`` at the outer rulings (increasing t): what a flat
         state of the same crease takes as its limit (see :func:`added_geometry`)."""

@@ -160,3 +160,22 @@ def test_several_creases_through_the_cli(runner, tmp_path):
     no_traceback(result)
     study = runner.invoke(main, ["study", str(work / "three-creases.toml"), "--samples", "60,100"])
     assert study.exit_code == 0 and "Isometry" in study.output
+
+
+def test_plot_of_an_added_crease(runner, tmp_path):
+    import xml.etree.ElementTree as ET
+
+    work = tmp_path / "work"
+    assert runner.invoke(main, ["example", "three-creases", "-o", str(work)]).exit_code == 0
+    out = tmp_path / "c2.svg"
+    result = runner.invoke(main, ["plot", str(work / "three-creases.toml"), "--crease", "2",
+                                  "--frames", "3", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    root = ET.parse(out).getroot()
+    texts = "".join(t.text or "" for t in root.iter("{http://www.w3.org/2000/svg}text"))
+    assert "added crease[2]" in texts and "beta_R [deg]" in texts
+    lines = [p for p in root.iter("{http://www.w3.org/2000/svg}polyline")]
+    assert len(lines) == 6 * 3                     # six panels, design and two frames
+    bad = runner.invoke(main, ["plot", str(work / "three-creases.toml"), "--crease", "3", "-o",
+                               str(tmp_path / "x.svg")])
+    assert bad.exit_code == 2 and "creases 0 to 2" in bad.output
