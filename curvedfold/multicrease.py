@@ -66,8 +66,10 @@ faces of its surface along its 2D path (faces clipped with shapely, new
 vertices snapped to the path's vertices or interpolated on the edge they lie
 on), drops what lies beyond, and adds its own strip: one quad per pair of
 neighbouring outer rulings, end faces, paper corners placed by the face's
-rigid map. Trims cut every face the same way and add nothing. Creases are
-processed in the order given; each must lie on a surface already built.
+rigid map. Creases are processed in the order given; each must lie on a
+surface already built. Trims (8.1.4) come first: the sheet is cut along them
+(the side away from the primary crease's middle removed) and everything is cast
+onto what is left, so rulings end on the trim and no face is cut afterwards.
 
 Costs (8.1.3): :func:`cost_area` (7.1), :func:`cost_tau` (7.2),
 :func:`cost_beta` (7.3), and :func:`cost_pairs` (every crossing pair, which
@@ -78,9 +80,7 @@ a scipy method), both per crease on its surface.
 Limits. A fan at a knot of an added crease is planar; a further crease that
 crosses it could not fold there (its normal curvature is 0 on the fan), which
 is not modelled: the derivative fits stop at the fan and the report fails the
-design, naming the crease (``fans_crossed``). A face whose rulings cross is a
-bow tie; a trim through it clips its valid pieces, which have no consistent
-fold. The sheet is built one design at a time (a motion loops over frames in
+design, naming the crease (``fans_crossed``). The sheet is built one design at a time (a motion loops over frames in
 Python); the primary's own construction stays batched.
 """
 
@@ -1543,8 +1543,44 @@ class Sheet:
         return self.model.crease
 
     @cached_property
+    def trimmed_paper(self):
+        """The sheet that is left after the trims (the paper itself without any)."""
+        paper = self.model.paper
+        if not self.trims:
+            return paper
+        from shapely.geometry import LineString, Point, Polygon
+        from shapely.ops import split
+
+        from .paper import Paper
+
+        region = Polygon(paper.outline)
+        crease = self.model.crease
+        x_mid = Point(np.asarray(crease.X2d)[crease.middle])
+        for k, trim in enumerate(self.trims):
+            fp = f"trim[{k}].points"
+            path = _trim_path(paper, trim.points, fp)
+            d0, d1 = _unit(path[0] - path[1]), _unit(path[-1] - path[-2])
+            far = 1e-6 * float(np.hypot(*np.subtract(paper.bounds[2:], paper.bounds[:2])))
+            line = LineString(np.vstack([path[0] + far * d0, path, path[-1] + far * d1]))
+            pieces = [g for g in split(region, line).geoms if g.area > 0]
+            if len(pieces) < 2:
+                continue  # the trim lies beyond an earlier one: nothing more to remove
+            region = min(pieces, key=lambda g: g.distance(x_mid))
+            if region.distance(x_mid) > 0:
+                raise GeometryError("the trim removes the middle of the primary crease",
+                                    field=fp)
+        coords = np.asarray(region.exterior.coords)[:-1]
+        try:
+            return Paper.polygon(coords)
+        except GeometryError as err:
+            raise GeometryError(err.detail, field="trim") from err
+
+    @cached_property
     def _built(self):
-        model = self.model
+        # Trims (8.1.4) make the sheet smaller before anything is cast onto it: every ruling
+        # then ends on the trimmed outline, so no face is cut afterwards (a face whose rulings
+        # cross would have no consistent fold after a cut).
+        model = self.model if not self.trims else self.model.replace(paper=self.trimmed_paper)
         paper = model.paper
         asm = _Assembly(paper, model.mesh())
         surfaces = _primary_surfaces(model)
@@ -1591,14 +1627,6 @@ class Sheet:
             carried[key] = j
             surfaces[(j, ac.side)] = geo.outer
             geos.append(geo)
-        x_mid = np.asarray(model.crease.X2d)[model.crease.middle]
-        for k, trim in enumerate(self.trims):
-            fp = f"trim[{k}].points"
-            path = _trim_path(paper, trim.points, fp)
-            everything = list(range(len(asm.faces)))
-            p3 = asm.lift(path, everything)
-            ids = asm.add_vertices(path, p3)
-            asm.cut(path, ids, x_mid, everything)
         mesh, remap = asm.mesh()
         paths = {j: remap[ids][remap[ids] >= 0] for j, ids in asm.paths.items()}
         return mesh, tuple(geos), tuple(opts), paths
@@ -1715,24 +1743,6 @@ class SheetReport(DevelopabilityReport):
         return "\n".join(lines)
 
 
-def _clip_to(region, origin, end) -> np.ndarray:
-    """Lengths of ruling segments from their origins to where they leave ``region``."""
-    import shapely
-
-    lines = shapely.linestrings(np.stack([origin, end], 1))
-    inside = shapely.intersection(lines, region)
-    out = np.zeros(len(origin))
-    for k, g in enumerate(inside):
-        parts = [p for p in getattr(g, "geoms", [g]) if p.geom_type == "LineString" and not p.is_empty]
-        best = 0.0
-        for p in parts:
-            c = np.asarray(p.coords)
-            if np.linalg.norm(c[0] - origin[k]) < 1e-6 or np.linalg.norm(c[-1] - origin[k]) < 1e-6:
-                best = max(best, p.length)
-        out[k] = best
-    return out
-
-
 def _surface_cost_a(o: Surface) -> float:
     """Cost_A (7.1) of a surface's rulings: neighbours that cross (not two of one fan)."""
     o0, o1 = o.origin_2d[:-1], o.origin_2d[1:]
@@ -1754,7 +1764,8 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
     from .developability import angle_sum_errors, face_flatness, face_isometry
 
     mesh, geos, opts, paths = sheet._built
-    base = sheet.model.report(tolerance=tol)
+    primary = sheet.model if not sheet.trims else sheet.model.replace(paper=sheet.trimmed_paper)
+    base = primary.report(tolerance=tol)
     ang = angle_sum_errors(mesh)
     ang_all = np.zeros(len(mesh.vertices_2d))
     ang_all[mesh.vertex_interior] = ang
@@ -1765,17 +1776,7 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
     def mean_max(v, m):
         return (float(v[m].mean()), float(v[m].max())) if np.any(m) else (0.0, 0.0)
 
-    # the sheet that is left after the trims, to clip rulings for the crossing counts
-    region = Polygon(sheet.paper.outline)
-    x_mid = np.asarray(sheet.model.crease.X2d)[sheet.model.crease.middle]
-    for trim in sheet.trims:
-        from shapely.geometry import LineString, Point
-        from shapely.ops import split
-
-        path = _trim_path(sheet.paper, trim.points, "trim")
-        pieces = list(split(region, LineString(path)).geoms)
-        region = min(pieces, key=lambda p: p.distance(Point(x_mid)))
-    surfaces = _primary_surfaces(sheet.model)
+    surfaces = _primary_surfaces(primary)
     for g in geos:
         surfaces[(g.index, g.crease.side)] = g.outer
     # rulings end at the next crease on their surface
@@ -1787,10 +1788,7 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
                 sel = g.ruling >= 0
                 idx = g.ruling[sel]
                 length[idx] = np.minimum(length[idx], np.linalg.norm(g.x2d[sel] - srf.origin_2d[idx], axis=1))
-        srf = replace(srf, length=length)
-        if sheet.trims:
-            srf = replace(srf, length=np.minimum(length, _clip_to(region, srf.origin_2d, srf.end_2d)))
-        clipped[key] = srf
+        clipped[key] = replace(srf, length=length)
     crossings = {key: len(crossing_pairs(s)) for key, s in clipped.items()}
     areas = {key: _surface_cost_a(s) for key, s in clipped.items()}
 

@@ -328,9 +328,9 @@ def test_trimming_shortens_rulings_and_can_remove_crossings():
     # the rulings inside the arch converge near the bottom edge: trim that strip away
     trimmed = Sheet(sheet.model, sheet.added, (Trim(np.array([[0.0, 6.0], [200.0, 6.0]])),))
     assert trimmed.report().crossings < before
-    # (a face whose rulings cross is a bow tie; the trim clips its valid pieces, which have
-    # no consistent fold: isometry is meaningful only where nothing crosses)
-    assert np.all(np.isfinite(trimmed.mesh().vertices_3d))
+    # the trim comes before the rulings are cast: every face stays a fold of its piece
+    assert face_isometry(trimmed.mesh()).max() < 1e-3
+    assert PAPER.area - trimmed.trimmed_paper.area == pytest.approx(200 * 6.0)
 
 
 # -- motion ----------------------------------------------------------------------------------------------
