@@ -929,8 +929,6 @@ class _Assembly:
         face's triangulation that holds the point."""
         import shapely
 
-        from .mesh import triangulate
-
         polys = _polygons([self.v2[self.faces[f]] for f in faces])
         out = []
         for p in np.atleast_2d(points2d):
@@ -939,19 +937,25 @@ class _Assembly:
             if float(d.min()) > 1e3 * self.tol:
                 raise GeometryError(f"the point ({p[0]:.6g}, {p[1]:.6g}) lies on no face of the"
                                     " surface", field="crease")
-            tri = triangulate(self.v2, [self.faces[f]])
-            best = None
-            for t3 in tri:
-                a, b, c = self.v2[t3]
-                m = np.array([b - a, c - a]).T
-                if abs(np.linalg.det(m)) < 1e-18:
-                    continue
-                w = np.linalg.solve(m, p - a)
-                bary = np.array([1.0 - w.sum(), w[0], w[1]])
-                if best is None or bary.min() > best[0]:
-                    best = (bary.min(), bary @ self.v3[t3])
-            out.append(best[1])
+            out.append(self._lift_in(self.faces[f], p))
         return np.array(out)
+
+    def _lift_in(self, ring: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """3D position of 2D point p in a face: barycentric in the triangle of the face's
+        triangulation that holds it (the nearest one where none quite does)."""
+        from .mesh import triangulate
+
+        best = None
+        for t3 in triangulate(self.v2, [ring]):
+            a, b, c = self.v2[t3]
+            m = np.array([b - a, c - a]).T
+            if abs(np.linalg.det(m)) < 1e-18:
+                continue
+            w = np.linalg.solve(m, p - a)
+            bary = np.array([1.0 - w.sum(), w[0], w[1]])
+            if best is None or bary.min() > best[0]:
+                best = (bary.min(), bary @ self.v3[t3])
+        return best[1]
 
     def vertex_at(self, p2: np.ndarray, faces: Sequence[int]) -> int:
         """The vertex of the given faces at 2D point p2."""
@@ -1077,9 +1081,7 @@ class _Assembly:
             if gap[k] <= 10 * self.tol:
                 out.append(self._edge_point(int(ring[k]), int(ring[(k + 1) % n]), q))
             else:
-                tmp = _Assembly.__new__(_Assembly)
-                tmp.v2, tmp.v3, tmp.faces, tmp.tol = self.v2, self.v3, [ring], self.tol
-                out.append(int(self.add_vertices(q, _Assembly.lift(tmp, q[None], [0]))[0]))
+                out.append(int(self.add_vertices(q, self._lift_in(ring, q))[0]))
         ring_out = [v for k, v in enumerate(out) if v != out[k - 1]]
         return np.array(ring_out, dtype=np.int64)
 
@@ -1543,6 +1545,11 @@ class Sheet:
         return self.model.crease
 
     @cached_property
+    def primary(self):
+        """The primary's FoldModel on the trimmed sheet (the model itself without trims)."""
+        return self.model if not self.trims else self.model.replace(paper=self.trimmed_paper)
+
+    @cached_property
     def trimmed_paper(self):
         """The sheet that is left after the trims (the paper itself without any)."""
         paper = self.model.paper
@@ -1580,7 +1587,7 @@ class Sheet:
         # Trims (8.1.4) make the sheet smaller before anything is cast onto it: every ruling
         # then ends on the trimmed outline, so no face is cut afterwards (a face whose rulings
         # cross would have no consistent fold after a cut).
-        model = self.model if not self.trims else self.model.replace(paper=self.trimmed_paper)
+        model = self.primary
         paper = model.paper
         asm = _Assembly(paper, model.mesh())
         surfaces = _primary_surfaces(model)
@@ -1759,12 +1766,10 @@ def _surface_cost_a(o: Surface) -> float:
 
 
 def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
-    from shapely.geometry import Polygon
-
     from .developability import angle_sum_errors, face_flatness, face_isometry
 
     mesh, geos, opts, paths = sheet._built
-    primary = sheet.model if not sheet.trims else sheet.model.replace(paper=sheet.trimmed_paper)
+    primary = sheet.primary
     base = primary.report(tolerance=tol)
     ang = angle_sum_errors(mesh)
     ang_all = np.zeros(len(mesh.vertices_2d))
@@ -1775,6 +1780,11 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
 
     def mean_max(v, m):
         return (float(v[m].mean()), float(v[m].max())) if np.any(m) else (0.0, 0.0)
+
+    def flatness_figures(inside, outside) -> dict:
+        (ia, im), (oa, om) = mean_max(flat, inside), mean_max(flat, outside)
+        return {"flatness_inside_avg": ia, "flatness_inside_max": im,
+                "flatness_outside_avg": oa, "flatness_outside_max": om}
 
     surfaces = _primary_surfaces(primary)
     for g in geos:
@@ -1801,10 +1811,8 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
         "crease": 0, "on": None, "side": None, "assignment": c0.assignment,
         "alpha_min_deg": base.alpha_min_deg, "alpha_max_deg": base.alpha_max_deg,
         "angle_sum_avg_deg": float(a0.mean()), "angle_sum_max_deg": float(a0.max()),
-        "flatness_inside_avg": mean_max(flat, between & (mesh.face_crease == 0) & (mesh.face_side == "L"))[0],
-        "flatness_inside_max": mean_max(flat, between & (mesh.face_crease == 0) & (mesh.face_side == "L"))[1],
-        "flatness_outside_avg": mean_max(flat, between & (mesh.face_crease == 0) & (mesh.face_side == "R"))[0],
-        "flatness_outside_max": mean_max(flat, between & (mesh.face_crease == 0) & (mesh.face_side == "R"))[1],
+        **flatness_figures(between & (mesh.face_crease == 0) & (mesh.face_side == "L"),
+                           between & (mesh.face_crease == 0) & (mesh.face_side == "R")),
         "crossings": crossings[(0, "left")] + crossings[(0, "right")],
         "crossing_area": areas[(0, "left")] + areas[(0, "right")],
         "cost_tau": None, "cost_beta_deg": None, "undefined_rulings": base.undefined_rulings,
@@ -1826,8 +1834,7 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
             "assignment": g.assignment,
             "alpha_min_deg": float(np.degrees(g.alpha.min())), "alpha_max_deg": float(np.degrees(g.alpha.max())),
             "angle_sum_avg_deg": float(aj.mean()), "angle_sum_max_deg": float(aj.max()),
-            "flatness_inside_avg": mean_max(flat, inside)[0], "flatness_inside_max": mean_max(flat, inside)[1],
-            "flatness_outside_avg": mean_max(flat, outside)[0], "flatness_outside_max": mean_max(flat, outside)[1],
+            **flatness_figures(inside, outside),
             "crossings": crossings[key], "crossing_area": areas[key],
             "cost_tau": cost_tau(g), "cost_beta_deg": float(np.degrees(cost_beta(g))),
             "undefined_rulings": int(g.undefined.sum()), "ends": list(g.end_kind),
