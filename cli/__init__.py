@@ -21,6 +21,8 @@ _COMMANDS = {
     "plot": ("plot", "Graphs of k, k2d, tau, alpha, beta_L, beta_R along the crease (SVG)."),
     "batch": ("batch", "Build many specs in parallel (processes or Dask) with a summary table."),
     "sweep": ("sweep", "Parameter grid over spec fields, with a summary and a plot."),
+    "pattern": ("pattern", "The crease pattern with a colour dot pattern, printable (SVG, PNG)."),
+    "rgbd": ("rgbd", "RGBD captures of a printed sheet: synth, calibrate, reconstruct, fit."),
 }
 
 

@@ -208,3 +208,34 @@ def parameter_graphs(panels, *, title: str, sections=(), width_px: float = 760.0
     dwg.add(dwg.text(f"arc length s [mm], {s0:g} to {s1:g}", insert=(m, h - 8),
                      font_family="sans-serif", font_size="12px"))
     return dwg.tostring().encode()
+
+
+def with_dots(model, pattern) -> bytes:
+    """The crease pattern with the dot pattern printed over it (thesis 5.1.3, figure 5-1 (b)).
+
+    Dots outside the outline are left out; colours are the printed ones of
+    :data:`curvedfold.rgbd.pattern.PRINT_RGB`. The drawing is at scale (mm), to be printed
+    at 100 %.
+    """
+    from ..rgbd.pattern import PRINT_RGB
+
+    mesh = finite_mesh(model)
+    xmin, ymin, xmax, ymax = model.paper.bounds
+    s = UNITS_PER_MM
+
+    def transform(v):
+        return np.c_[(v[:, 0] - xmin) * s, (ymax - v[:, 1]) * s]
+
+    pos = pattern.positions.reshape(-1, 2)
+    inside = model.paper.contains(pos)
+    centres = np.round(transform(pos), 4)
+    colours = ["#%02X%02X%02X" % tuple(int(v) for v in PRINT_RGB[c]) for c in pattern.colours.ravel()]
+    dots = [f'<circle cx="{x:.4f}" cy="{y:.4f}" r="{pattern.radius * s:.4f}" fill="{col}"/>'
+            for (x, y), col, ok in zip(centres, colours, inside) if ok]
+    printed = dict(COLOURS, F="none")  # rulings are not printed
+    body = ('<g class="dots" stroke="none">\n' + "\n".join(dots) + "\n</g>\n"
+            + _lines(mesh, transform, STROKE_WIDTH, printed))
+    rows, cols = pattern.shape
+    return _document(xmax - xmin, ymax - ymin, f"{model_name(model)} with dot pattern",
+                     f"curvedfold crease pattern and {rows} x {cols} dot pattern (seed {pattern.seed}, "
+                     f"pitch {pattern.pitch:g} mm); 10 user units per mm", body)

@@ -1,0 +1,340 @@
+"""curvedfold rgbd synth | calibrate | reconstruct | fit: the RGBD pipeline of thesis chapter 5."""
+
+from __future__ import annotations
+
+import json
+import re
+import secrets
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ._common import (BadInput, check_targets, fail_input, library_errors, load_spec_file,
+                      overwrite_option, progress, say)
+from .pattern import dot_seed_option, dots_option, make_pattern, parse_dots, pitch_option
+
+camera_option = click.option("--camera", "camera", type=click.Path(dir_okay=False, path_type=Path),
+                             help="Camera file (TOML): [colour], [depth], [depth_to_colour].")
+spec_option = click.option("--spec", "spec", required=True, type=click.Path(dir_okay=False, path_type=Path),
+                           help="The spec of the folded sheet (its crease pattern).")
+board_option = click.option("--board", default="9x6", show_default=True,
+                            help="Inner corners of the checkerboard, columns x rows.")
+square_option = click.option("--square-mm", type=click.FloatRange(min=0, min_open=True), default=20.0,
+                             show_default=True, help="Side of a checkerboard square.")
+
+
+def _board(value: str) -> tuple[int, int]:
+    cols, rows = parse_dots(value)[::-1]
+    return rows, cols
+
+
+def _rig(path: Path | None):
+    from curvedfold.exchange.capture import read_rig
+    from curvedfold.rgbd.camera import Rig
+
+    if path is None:
+        return Rig.default()
+    with library_errors():
+        return read_rig(path)
+
+
+def _write_json(path: Path, data) -> None:
+    from curvedfold.exchange import write_atomic
+
+    write_atomic(path, (json.dumps(data, indent=1) + "\n").encode())
+
+
+@click.group("rgbd")
+def command() -> None:
+    """RGBD captures of a folded sheet printed with a colour dot pattern (thesis chapter 5).
+
+    synth makes a capture of a model (the test bed; no camera is needed), calibrate
+    finds the cameras from checkerboard images, reconstruct names the dots and
+    recovers each surface's point cloud, rulings and polygon model, and fit fits the
+    spec's crease parameters to the capture."""
+
+
+@command.command("synth")
+@click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+@camera_option
+@click.option("-o", "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Capture folder to write.")
+@click.option("--frame", type=click.IntRange(min=0), default=None,
+              help="Capture this frame of the spec's fold motion ([motion] or --to/--frames) [the design].")
+@click.option("--to", "to", type=click.Choice(["flat", "folded"]), default=None, help="Motion towards.")
+@click.option("--frames", type=click.IntRange(min=2), default=None, help="Frames of the motion.")
+@click.option("--noise-mm", type=click.FloatRange(min=0), default=2.0, show_default=True,
+              help="Gaussian depth noise (sigma).")
+@click.option("--tilt-deg", type=float, default=20.0, show_default=True,
+              help="View direction from the sheet's mean normal.")
+@click.option("--azimuth-deg", type=float, default=30.0, show_default=True)
+@click.option("--distance-mm", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Colour camera to the sheet's centre [fits the frame].")
+@click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
+@click.option("--views", type=click.IntRange(min=0), default=20, show_default=True,
+              help="Checkerboard views to render for calibration (0: none).")
+@board_option
+@square_option
+@dots_option
+@dot_seed_option
+@pitch_option
+@overwrite_option
+def synth(spec, camera, out_dir, frame, to, frames, noise_mm, tilt_deg, azimuth_deg, distance_mm, seed, views,
+          board, square_mm, dots, dot_seed, pitch_mm, overwrite):
+    """Render a synthetic capture of SPEC: OUT/rgb.png, depth.png (16-bit mm), truth.json,
+    pattern.json, camera.true.toml, and checkerboard/colour_NN.png, ir_NN.png for calibrate.
+
+    The camera file is the true device (default: Table 5-1's, with a small distortion)."""
+    from curvedfold.exchange.capture import rig_toml, write_image
+    from curvedfold.rgbd import synth as sy
+
+    rig = _rig(camera)
+    s = load_spec_file(spec)
+    model = s.model()
+    pattern = make_pattern(model, dots, dot_seed, pitch_mm)
+    mesh = None
+    if frame is not None:
+        with library_errors():
+            motion = s.fold_motion(frames=frames, to=to)
+        if frame >= motion.n_frames:
+            fail_input(f"--frame {frame} is outside the motion's frames 0-{motion.n_frames - 1}")
+        mesh = motion.mesh(frame)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    names = ["rgb.png", "depth.png", "truth.json", "pattern.json", "camera.true.toml"]
+    check_targets([out_dir / n for n in names] +
+                  [out_dir / "checkerboard" / f"{k}_{i:02d}.png" for i in range(views) for k in ("colour", "ir")],
+                  overwrite)
+    settings = sy.Settings(depth_noise_mm=noise_mm, tilt_deg=tilt_deg, azimuth_deg=azimuth_deg,
+                           distance_mm=distance_mm, seed=seed)
+    with library_errors():
+        cap = sy.capture(model, pattern, rig, mesh=mesh, settings=settings)
+    capture_id = f"{model.name}-{'design' if frame is None else f'frame{frame}'}-{secrets.token_hex(4)}"
+    truth = dict(cap.truth, capture=capture_id, spec=str(spec), frame=frame, model=model.name)
+    write_image(out_dir / "rgb.png", cap.rgb, capture_id=capture_id)
+    write_image(out_dir / "depth.png", cap.depth, capture_id=capture_id)
+    _write_json(out_dir / "truth.json", truth)
+    _write_json(out_dir / "pattern.json", pattern.to_dict())
+    from curvedfold.exchange import write_atomic
+
+    write_atomic(out_dir / "camera.true.toml", rig_toml(rig, comment="the true cameras of this synthetic capture").encode())
+    if views:
+        (out_dir / "checkerboard").mkdir(exist_ok=True)
+        boards = sy.checkerboards(rig, views=views, board=_board(board), square_mm=square_mm, seed=seed)
+        with progress(list(enumerate(boards)), "checkerboards") as bar:
+            for i, (colour, amplitude, _) in bar:
+                write_image(out_dir / "checkerboard" / f"colour_{i:02d}.png", colour)
+                write_image(out_dir / "checkerboard" / f"ir_{i:02d}.png", amplitude)
+    seen = int(np.sum(truth["dots"]["visible"]))
+    say(f"wrote {out_dir}: capture {capture_id}, {seen} dots visible, {views} checkerboard views")
+
+
+@command.command("calibrate")
+@click.argument("images", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="Camera file to write (TOML).")
+@board_option
+@square_option
+@click.option("--corners", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="JSON of corners given by hand: {image file name: [[x, y], ...]}, board order.")
+@click.option("--free-k3", is_flag=True, help="Fit the sixth-order radial distortion too.")
+@overwrite_option
+def calibrate(images, out, board, square_mm, corners, free_k3, overwrite):
+    """Calibrate both cameras and the depth-to-colour transform from checkerboard IMAGES:
+    colour_NN.png (colour camera) and ir_NN.png (the depth camera's amplitude image) of the
+    same views, paired by NN."""
+    from curvedfold.exchange import write_atomic
+    from curvedfold.exchange.capture import read_image, rig_toml
+    from curvedfold.rgbd.calibrate import CalibrationError, calibrate_rig, find_corners
+
+    check_targets([out], overwrite)
+    cols, rows = _board(board)
+    n_corners = cols * rows
+    hand = {}
+    if corners is not None:
+        try:
+            hand = json.loads(corners.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+            fail_input(f"{corners}: cannot read it as JSON ({err})")
+        if not isinstance(hand, dict):
+            fail_input(f"{corners}: expected an object {{image name: [[x, y], ...]}}")
+    views: dict[str, dict[str, np.ndarray | None]] = {}
+    sizes = {}
+    for path in images:
+        m = re.search(r"(colour|color|rgb|ir|depth)[_-]?(\d+)", path.stem, re.IGNORECASE)
+        if m is None:
+            fail_input(f"{path}: expected a name like colour_NN.png or ir_NN.png")
+        kind = "colour" if m.group(1).lower() in ("colour", "color", "rgb") else "depth"
+        with library_errors():
+            image, _ = read_image(path, kind="grey")
+        sizes.setdefault(kind, image.shape[::-1])
+        if image.shape[::-1] != sizes[kind]:
+            fail_input(f"{path}: expected {sizes[kind][0]} x {sizes[kind][1]} pixels like the other "
+                       f"{kind} images, got {image.shape[1]} x {image.shape[0]}")
+        if path.name in hand:
+            pts = np.asarray(hand[path.name], dtype=float)
+            if pts.shape != (n_corners, 2):
+                fail_input(f"{corners}: {path.name}: expected {n_corners} corners [x, y], got shape {pts.shape}")
+        else:
+            pts = find_corners(image, (cols, rows))
+        views.setdefault(m.group(2), {})[kind] = pts
+    keys = sorted(views)
+    colour = [views[k].get("colour") for k in keys]
+    depth = [views[k].get("depth") for k in keys]
+    if "colour" not in sizes or "depth" not in sizes:
+        fail_input("expected both colour_NN and ir_NN images")
+    try:
+        cal = calibrate_rig(colour, depth, colour_size=sizes["colour"], depth_size=sizes["depth"],
+                            board=(cols, rows), square_mm=square_mm, fix_k3=not free_k3)
+    except CalibrationError as err:
+        raise BadInput(str(err)) from None
+    found = f"corners found in {sum(c is not None for c in colour)} colour, {sum(d is not None for d in depth)} depth views"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(out, rig_toml(cal.rig, comment=f"calibrated from {len(keys)} views; {found}; RMS reprojection "
+                               f"{cal.colour_rms:.3f} / {cal.depth_rms:.3f} / {cal.stereo_rms:.3f} px").encode())
+    click.echo(f"views {cal.views} ({found})\nRMS reprojection: colour {cal.colour_rms:.3f} px, depth "
+               f"{cal.depth_rms:.3f} px, stereo {cal.stereo_rms:.3f} px")
+    say(f"wrote {out}")
+
+
+def _load_capture(capture: Path, camera: Path | None, spec: Path, dots: str, dot_seed: int, pitch):
+    from curvedfold.exchange.capture import read_capture
+    from curvedfold.rgbd.pattern import DotPattern
+
+    rig = _rig(camera)
+    with library_errors():
+        rgb, depth, pattern, truth = read_capture(capture, rig)
+    model = load_spec_file(spec).model()
+    if pattern is not None:
+        try:
+            pattern = DotPattern.from_dict(pattern)
+        except (KeyError, TypeError, ValueError) as err:
+            fail_input(f"{capture / 'pattern.json'}: not a dot pattern ({err})")
+    else:
+        pattern = make_pattern(model, dots, dot_seed, pitch)
+    return rig, rgb, depth, model, pattern, truth
+
+
+def _reconstruct(capture, rig, rgb, depth, model, pattern, rulings):
+    from curvedfold.rgbd.reconstruct import CaptureError, reconstruct
+
+    try:
+        with library_errors():
+            return reconstruct(rgb, depth, rig, model, pattern, rulings=rulings)
+    except CaptureError as err:
+        raise BadInput(f"{capture / 'rgb.png'}: {err}") from None
+
+
+@command.command("reconstruct")
+@click.argument("capture", type=click.Path(file_okay=False, path_type=Path))
+@camera_option
+@spec_option
+@click.option("-o", "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
+@click.option("--no-rulings", is_flag=True, help="Skip the ruling estimation (the slowest stage).")
+@dots_option
+@dot_seed_option
+@pitch_option
+@overwrite_option
+def reconstruct_cmd(capture, camera, spec, out_dir, no_rulings, dots, dot_seed, pitch_mm, overwrite):
+    """Reconstruct CAPTURE (rgb.png, depth.png): OUT/dots.json (named dots, pixel, sheet and 3D
+    positions), cloud.ply (the coloured point cloud), surface_K.ply, rulings.json and
+    polygon.obj (each surface's rulings and faces), summary.json.
+
+    The dot pattern is the capture's pattern.json, else --dots/--dot-seed/--pitch-mm."""
+    from curvedfold.exchange import write_atomic
+    from curvedfold.exchange.capture import write_ply
+
+    rig, rgb, depth, model, pattern, _ = _load_capture(capture, camera, spec, dots, dot_seed, pitch_mm)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    names = ["dots.json", "cloud.ply", "rulings.json", "polygon.obj", "summary.json"]
+    check_targets([out_dir / n for n in names], overwrite)
+    rec = _reconstruct(capture, rig, rgb, depth, model, pattern, not no_rulings)
+    d = rec.dots
+    _write_json(out_dir / "dots.json", {
+        "dots": [{"row": int(r), "col": int(c), "pixel": p.round(3).tolist(), "sheet_mm": u.round(4).tolist(),
+                  "xyz_mm": None if not np.isfinite(x[0]) else x.round(4).tolist(), "surface": int(s)}
+                 for r, c, p, u, x, s in zip(d["row"], d["col"], d["pixel"], d["uv"], d["xyz"], d["surface"])]})
+    write_ply(out_dir / "cloud.ply", rec.cloud.points, rec.cloud.rgb)
+    for k in range(len(rec.surfaces)):
+        part = rec.surface_cloud.of(k)
+        write_ply(out_dir / f"surface_{k}.ply", part.points)
+    _write_json(out_dir / "rulings.json", {"surfaces": [None if r is None else r.to_dict() for r in rec.rulings]})
+    obj = ["# curvedfold rgbd polygon model: faces between estimated rulings, least-squares planes (mm,"
+           " colour camera frame)"]
+    v = 0
+    for k, r in enumerate(rec.rulings):
+        if r is None:
+            continue
+        obj.append(f"g surface_{k}")
+        for poly, xyz, n in r.faces:
+            if n < 3:
+                continue
+            obj += [f"v {x:.4f} {y:.4f} {z:.4f}" for x, y, z in xyz]
+            obj.append("f " + " ".join(str(v + i + 1) for i in range(len(xyz))))
+            v += len(xyz)
+    write_atomic(out_dir / "polygon.obj", ("\n".join(obj) + "\n").encode())
+    summary = rec.summary()
+    _write_json(out_dir / "summary.json", summary)
+    click.echo(f"dots: {summary['blobs']} blobs, {summary['named']} named "
+               f"({summary['named_from_windows']} by windows), {summary['lifted']} in 3D; "
+               f"{summary['cloud_points']} depth points")
+    for k, s in enumerate(summary["surfaces"]):
+        click.echo(f"surface {k}: {s['area_mm2']:.0f} mm2, {s['points']} points, {s['dots']} dots, "
+                   f"{s['rulings'] if s['rulings'] is not None else '-'} rulings, "
+                   f"{s['faces'] if s['faces'] is not None else '-'} faces")
+    say(f"wrote {out_dir}")
+
+
+def fitted_spec(spec_path: Path, result) -> str:
+    """The spec file with crease[0]'s free control values replaced by the fit's."""
+    from curvedfold.exchange.capture import dumps_toml
+    from curvedfold.spec import read_spec_data
+
+    data, _ = read_spec_data(spec_path)
+    crease = data["crease"][0]
+    names = {"alpha": "alpha_deg", "beta_left": "beta_left_deg", "beta_right": "beta_right_deg",
+             "alpha_mid": "alpha_deg"}
+    for field, values in result.controls.items():
+        key = names.get(field, field)
+        v = np.asarray(values, dtype=float)
+        v = np.degrees(v) if key.endswith("_deg") else v
+        crease[key] = v.round(6).tolist() if v.ndim else round(float(v), 6)
+    return (f"# fitted by curvedfold rgbd fit to a capture: dot RMS {result.dot_rms:.3f} mm, "
+            f"cloud RMS {result.cloud_rms:.3f} mm\n" + dumps_toml(data))
+
+
+@command.command("fit")
+@click.argument("capture", type=click.Path(file_okay=False, path_type=Path))
+@camera_option
+@spec_option
+@click.option("-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="The fitted spec to write (TOML).")
+@click.option("--report", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also write the fit's residuals, controls and pose (JSON).")
+@dots_option
+@dot_seed_option
+@pitch_option
+@overwrite_option
+def fit_cmd(capture, camera, spec, out, report, dots, dot_seed, pitch_mm, overwrite):
+    """Fit SPEC's crease parameters (the control values that keep the printed crease: alpha and
+    tau in mode 2d) and its pose to CAPTURE; write the fitted spec to OUT."""
+    from curvedfold.exchange import write_atomic
+    from curvedfold.rgbd.fit import fit_model
+
+    check_targets([out] + ([report] if report else []), overwrite)
+    rig, rgb, depth, model, pattern, truth = _load_capture(capture, camera, spec, dots, dot_seed, pitch_mm)
+    rec = _reconstruct(capture, rig, rgb, depth, model, pattern, False)
+    d, sc = rec.dots, rec.surface_cloud
+    with library_errors():
+        result = fit_model(model, d["uv"], d["xyz"], sc.uv, sc.points)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(out, fitted_spec(spec, result).encode())
+    if report:
+        _write_json(report, result.to_dict())
+    click.echo(f"fit: {result.evaluations} evaluations; dot RMS {result.dot_rms:.3f} mm "
+               f"({int(np.isfinite(d['xyz'][:, 0]).sum())} dots), cloud RMS {result.cloud_rms:.3f} mm")
+    for field, values in result.controls.items():
+        v = np.asarray(values, dtype=float)
+        shown = np.degrees(v).round(3) if field.startswith(("alpha", "beta")) else v.round(6)
+        click.echo(f"  {field}{' (deg)' if field.startswith(('alpha', 'beta')) else ''}: {shown.tolist()}")
+    say(f"wrote {out}" + (f", {report}" if report else ""))

@@ -1,0 +1,239 @@
+"""Files of the RGBD pipeline: images, camera files, captures, point clouds, TOML.
+
+A capture folder holds ``rgb.png`` (8-bit RGB), ``depth.png`` (16-bit, mm, 0 where
+missing) and, for synthetic ones, ``truth.json``; ``pattern.json`` names the printed
+dot pattern. The two images carry the same capture id in a PNG text chunk
+(``curvedfold-capture``), so that a colour and a depth image of different captures
+are refused. Camera files are TOML (``[colour]``, ``[depth]`` with width, height,
+fx, fy, cx, cy, distortion; ``[depth_to_colour]`` with rotation and
+translation_mm). Every reading error is a one-line :class:`SpecError` naming the
+file and, where there is one, the field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+import tomllib
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SpecError
+from . import write_atomic
+
+__all__ = ["dumps_toml", "read_capture", "read_image", "read_rig", "rig_toml", "write_image", "write_ply"]
+
+_ID_KEY = b"curvedfold-capture"
+
+
+# -- PNG ---------------------------------------------------------------------------------------
+def _with_text(png: bytes, key: bytes, value: str) -> bytes:
+    """The PNG with a tEXt chunk inserted after its header chunk."""
+    data = key + b"\x00" + value.encode("latin-1")
+    chunk = struct.pack(">I", len(data)) + b"tEXt" + data + struct.pack(">I", zlib.crc32(b"tEXt" + data))
+    ihdr_end = 8 + 8 + 13 + 4
+    return png[:ihdr_end] + chunk + png[ihdr_end:]
+
+
+def _text_chunks(png: bytes) -> dict[bytes, str]:
+    out, pos = {}, 8
+    while pos + 8 <= len(png):
+        length, kind = struct.unpack(">I4s", png[pos:pos + 8])
+        if kind == b"tEXt":
+            key, _, value = png[pos + 8:pos + 8 + length].partition(b"\x00")
+            out[key] = value.decode("latin-1")
+        if kind == b"IEND":
+            break
+        pos += 12 + length
+    return out
+
+
+def write_image(path: str | Path, image: np.ndarray, *, capture_id: str | None = None) -> Path:
+    """Write an RGB ``(H, W, 3) uint8`` or grey ``(H, W)`` uint8/uint16 image as PNG."""
+    import cv2
+
+    a = np.asarray(image)
+    ok, buf = cv2.imencode(".png", a[..., ::-1] if a.ndim == 3 else a)
+    if not ok:
+        raise SpecError("could not encode the image as PNG", source=str(path))
+    data = buf.tobytes()
+    if capture_id is not None:
+        data = _with_text(data, _ID_KEY, capture_id)
+    write_atomic(path, data)
+    return Path(path)
+
+
+def read_image(path: str | Path, *, kind: str, shape: tuple[int, int] | None = None):
+    """An image and its capture id: ``kind`` "rgb" (8-bit colour), "depth" (16-bit) or
+    "grey" (8-bit); ``shape`` (height, width) when it must match a camera."""
+    import cv2
+
+    path = Path(path)
+    source = str(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise SpecError(f"cannot read the image ({err.strerror or err})", source=source) from None
+    flags = {"rgb": cv2.IMREAD_COLOR, "depth": cv2.IMREAD_UNCHANGED, "grey": cv2.IMREAD_GRAYSCALE}[kind]
+    image = cv2.imdecode(np.frombuffer(raw, dtype=np.uint8), flags)
+    if image is None:
+        raise SpecError("not a readable image", source=source)
+    if kind == "rgb":
+        image = image[..., ::-1].copy()
+    if kind == "depth" and (image.ndim != 2 or image.dtype != np.uint16):
+        raise SpecError(f"expected a 16-bit single-channel depth image (mm), got "
+                        f"{image.dtype} with {1 if image.ndim == 2 else image.shape[2]} channel(s)",
+                        source=source)
+    if shape is not None and image.shape[:2] != tuple(shape):
+        raise SpecError(f"expected {shape[1]} x {shape[0]} pixels (the camera file's size), got "
+                        f"{image.shape[1]} x {image.shape[0]}", source=source)
+    capture_id = _text_chunks(raw[:1 << 20]).get(_ID_KEY) if raw[:8] == b"\x89PNG\r\n\x1a\n" else None
+    return image, capture_id
+
+
+def read_capture(folder: str | Path, rig):
+    """``(rgb, depth, pattern dict or None, truth dict or None)`` of a capture folder."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise SpecError("expected a capture folder (rgb.png, depth.png)", source=str(folder))
+    rgb, id_rgb = read_image(folder / "rgb.png", kind="rgb", shape=(rig.colour.height, rig.colour.width))
+    depth, id_depth = read_image(folder / "depth.png", kind="depth", shape=(rig.depth.height, rig.depth.width))
+    if id_rgb and id_depth and id_rgb != id_depth:
+        raise SpecError(f"depth.png belongs to capture {id_depth!r}, rgb.png to {id_rgb!r}: "
+                        "the colour and depth images must come from one capture", source=str(folder))
+    pattern = _json(folder / "pattern.json") if (folder / "pattern.json").exists() else None
+    truth = _json(folder / "truth.json") if (folder / "truth.json").exists() else None
+    return rgb, depth, pattern, truth
+
+
+def _json(path: Path):
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise SpecError(f"cannot read it as JSON ({err})", source=str(path)) from None
+
+
+# -- camera files ------------------------------------------------------------------------------
+def _number(source, field, v, *, positive=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise SpecError(f"expected a number, got {v!r}", source=source, path=field)
+    if positive and v <= 0:
+        raise SpecError(f"expected a positive number, got {v!r}", source=source, path=field)
+    return float(v)
+
+
+def _camera(source, name, table):
+    from ..rgbd.camera import Camera
+
+    if not isinstance(table, dict):
+        raise SpecError(f"expected a table [{name}]", source=source, path=name)
+    for key in ("width", "height", "fx", "fy", "cx", "cy"):
+        if key not in table:
+            raise SpecError(f"missing field {key!r}", source=source, path=f"{name}.{key}")
+    w = _number(source, f"{name}.width", table["width"], positive=True)
+    h = _number(source, f"{name}.height", table["height"], positive=True)
+    if w != int(w) or h != int(h):
+        raise SpecError("expected whole pixels", source=source, path=f"{name}.width")
+    dist = table.get("distortion", [0.0] * 5)
+    if not isinstance(dist, list) or len(dist) not in (4, 5):
+        raise SpecError(f"expected 4 or 5 distortion coefficients (k1, k2, p1, p2[, k3]), got {dist!r}",
+                        source=source, path=f"{name}.distortion")
+    d = [_number(source, f"{name}.distortion[{i}]", v) for i, v in enumerate(dist)]
+    return Camera(int(w), int(h), _number(source, f"{name}.fx", table["fx"], positive=True),
+                  _number(source, f"{name}.fy", table["fy"], positive=True),
+                  _number(source, f"{name}.cx", table["cx"]), _number(source, f"{name}.cy", table["cy"]),
+                  np.array(d))
+
+
+def read_rig(path: str | Path):
+    """The :class:`~curvedfold.rgbd.camera.Rig` of a camera TOML file."""
+    from ..rgbd.camera import Rig
+
+    source = str(path)
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as err:
+        raise SpecError(f"cannot read the file ({err.strerror or err})", source=source) from None
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+        raise SpecError(f"invalid TOML: {err}", source=source) from None
+    for name in ("colour", "depth", "depth_to_colour"):
+        if name not in data:
+            raise SpecError(f"missing table [{name}]", source=source, path=name)
+    ext = data["depth_to_colour"]
+    rot = ext.get("rotation") if isinstance(ext, dict) else None
+    if rot is None or np.shape(rot) != (3, 3):
+        raise SpecError(f"expected a 3 x 3 rotation matrix, got {rot!r}", source=source,
+                        path="depth_to_colour.rotation")
+    R = np.array([[_number(source, f"depth_to_colour.rotation[{i}][{j}]", v) for j, v in enumerate(row)]
+                  for i, row in enumerate(rot)])
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
+        raise SpecError("expected a rotation (orthonormal, determinant 1)", source=source,
+                        path="depth_to_colour.rotation")
+    t = ext.get("translation_mm")
+    if t is None or np.shape(t) != (3,):
+        raise SpecError(f"expected 3 numbers, got {t!r}", source=source, path="depth_to_colour.translation_mm")
+    t = np.array([_number(source, f"depth_to_colour.translation_mm[{i}]", v) for i, v in enumerate(t)])
+    return Rig(_camera(source, "colour", data["colour"]), _camera(source, "depth", data["depth"]), R, t)
+
+
+def rig_toml(rig, *, comment: str = "") -> str:
+    """A camera file for ``rig``."""
+    head = "".join(f"# {line}\n" for line in comment.splitlines())
+    return head + dumps_toml(rig.to_dict())
+
+
+# -- TOML and PLY ------------------------------------------------------------------------------
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+
+
+def _key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
+
+
+def dumps_toml(data: dict, prefix: str = "") -> str:
+    """TOML text of a mapping of scalars, arrays, tables and arrays of tables."""
+    lines, tables = [], []
+    for k, v in data.items():
+        if isinstance(v, dict):
+            tables.append((k, v, False))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            tables.append((k, v, True))
+        else:
+            lines.append(f"{_key(k)} = {_value(v)}")
+    out = "\n".join(lines) + ("\n" if lines else "")
+    for k, v, array in tables:
+        name = f"{prefix}{_key(k)}"
+        for item in (v if array else [v]):
+            out += f"\n[[{name}]]\n" if array else f"\n[{name}]\n"
+            out += dumps_toml(item, prefix=name + ".")
+    return out
+
+
+def write_ply(path: str | Path, points: np.ndarray, rgb: np.ndarray | None = None) -> Path:
+    """An ASCII PLY point cloud (mm), with colours where given (NaN colours written grey)."""
+    pts = np.asarray(points, dtype=float)
+    head = ["ply", "format ascii 1.0", f"element vertex {len(pts)}", "property float x",
+            "property float y", "property float z"]
+    rows = [f"{x:.4f} {y:.4f} {z:.4f}" for x, y, z in pts]
+    if rgb is not None:
+        head += ["property uchar red", "property uchar green", "property uchar blue"]
+        c = np.where(np.isfinite(rgb), rgb, 128).clip(0, 255).astype(int)
+        rows = [f"{r} {a} {b} {d}" for r, (a, b, d) in zip(rows, c)]
+    write_atomic(path, ("\n".join(head + ["end_header"] + rows) + "\n").encode())
+    return Path(path)

@@ -1,0 +1,211 @@
+"""Fitting a FoldModel to a capture (thesis 10.2, "comparison with captured data").
+
+The printed crease is fixed on the sheet, so the fit changes only what folding
+changes: the control values that leave the 2D crease alone (mode "2d": alpha and
+tau; "curves": k and tau; "rulings": beta_L, beta_R and alpha at the middle) and the
+rigid pose of the model in the colour camera (a rotation vector and a
+translation). ``scipy.optimize.least_squares`` (trust region, soft-L1 loss, so that
+a stray dot or depth pixel cannot pull the fit) minimises
+
+* for each named dot, the distance from the model's point at the dot's sheet
+  position to the dot's 3D position (from the depth), over ``sigma_dot``;
+* for each of up to ``max_cloud`` cloud points with sheet coordinates, its
+  distance along the model's normal to the model's point at its sheet position,
+  over ``sigma_depth``;
+* the second differences of each field's control values, over ``smooth_deg``
+  (angles) or ``smooth_curvature`` (1/mm): a weak prior that keeps control values
+  the data barely see (near a crease's ends, often outside the sheet or hidden)
+  from wandering.
+
+Every evaluation rebuilds the model (a few milliseconds) and carries the sheet
+points onto its mesh. The start is the spec's design, posed onto the dots by
+Kabsch's least-squares rotation. Sparse, noisy and partial data constrain the few
+parameters of the model well where they could not constrain a free surface:
+this is what the thesis's chapter 5 lacked.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import GeometryError
+from .camera import rotation_from_vector
+from .locate import on_mesh
+
+__all__ = ["FitResult", "fit_model", "free_fields", "kabsch"]
+
+_FREE = {"2d": ("alpha", "tau"), "curves": ("k", "tau"), "rulings": ("beta_left", "beta_right")}
+
+
+def free_fields(crease) -> tuple[str, ...]:
+    """The control fields a fit may change without moving the crease on the sheet."""
+    base = crease.base if crease.mode in ("rectified", "frames") else crease
+    if base.mode not in _FREE:
+        raise GeometryError(f"a fit keeps the printed crease, so it needs a crease given by its 2D "
+                            f"curvature (mode '2d', 'curves' or 'rulings'), got mode '{base.mode}'",
+                            field="crease[0].mode")
+    return _FREE[base.mode]
+
+
+def kabsch(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation and translation minimising ``|R a + t - b|`` over point pairs ``(n, 3)``."""
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    return R, cb - R @ ca
+
+
+def _rotation_vector(R: np.ndarray) -> np.ndarray:
+    angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))
+    if angle < 1e-12:
+        return np.zeros(3)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return w * angle / (2 * np.sin(angle))
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """The fitted model, its pose ``(R, t)`` (model -> colour camera) and residuals (mm)."""
+
+    model: object
+    R: np.ndarray
+    t: np.ndarray
+    dot_rms: float
+    cloud_rms: float
+    evaluations: int
+    controls: dict
+
+    def to_dict(self) -> dict:
+        return {"dot_rms_mm": self.dot_rms, "cloud_rms_mm": self.cloud_rms, "evaluations": self.evaluations,
+                "controls": {k: np.asarray(v).round(8).tolist() for k, v in self.controls.items()},
+                "pose": {"rotation": self.R.round(10).tolist(), "translation_mm": self.t.round(6).tolist()}}
+
+
+def _build(model, crease, fields, values):
+    if crease.mode == "rulings" or (crease.mode == "rectified" and crease.base.mode == "rulings"):
+        *ctrl, alpha_mid = values
+        alpha_mid = float(np.ravel(alpha_mid)[0])
+    else:
+        ctrl, alpha_mid = values, None
+    base = crease.base if crease.mode == "rectified" else crease
+    controls = dict(base.controls)
+    controls.update(zip(fields, ctrl))
+    changes = {"controls": controls}
+    if alpha_mid is not None:
+        changes["alpha_mid"] = alpha_mid
+    new = crease.replace(**changes)
+    return model.replace(creases=(new,))
+
+
+def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
+    """The design, or the design folded more or less (alpha shifted), whichever
+    posed by Kabsch onto the dots lies nearest to them: a fit from far off can settle in a
+    local minimum."""
+    best = None
+    angle = np.concatenate([np.full(s, f.startswith(("alpha", "beta"))) for f, s in zip(fields, sizes)]
+                           + ([np.array([True])] if rulings else []))
+    for shift in np.radians([0.0, -15.0, -7.5, 7.5, 15.0, 22.5, 30.0]):
+        values = start.copy()
+        if rulings:
+            values[-1] += shift  # alpha at the middle; the ruling angles stay
+        else:
+            values[angle] += shift
+        try:
+            parts = np.split(values, np.cumsum(sizes) if rulings else np.cumsum(sizes)[:-1])
+            mesh = _build(model, crease, fields, parts).mesh()
+        except (GeometryError, ValueError):
+            continue
+        x, w, _ = on_mesh(mesh, dot_uv)
+        seen = w >= 0
+        if seen.sum() < 3:
+            continue
+        R, t = kabsch(x[seen], dot_xyz[seen])
+        cost = np.mean(np.minimum(np.linalg.norm(x[seen] @ R.T + t - dot_xyz[seen], axis=1), 20.0) ** 2)
+        if best is None or cost < best[0]:
+            best = (cost, np.concatenate([values, _rotation_vector(R), t]))
+    if best is None:
+        raise GeometryError("the design cannot be built for a fit", field="crease")
+    return best[1]
+
+
+def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarray | None = None,
+              cloud_xyz: np.ndarray | None = None, *, sigma_dot: float = 1.0, sigma_depth: float = 2.0,
+              max_cloud: int = 1500, seed: int = 0, max_evaluations: int = 400,
+              smooth_deg: float = 2.0, smooth_curvature: float = 5e-4) -> FitResult:
+    """Fit ``model``'s free control values and pose to dots and cloud points (module docstring).
+
+    ``dot_uv (m, 2)`` sheet positions (mm) and ``dot_xyz (m, 3)`` their 3D positions in the
+    colour camera; likewise the cloud points. Raises :class:`GeometryError` for a model
+    with added creases, a crease mode that moves the printed crease, or fewer than 3 dots.
+    """
+    from scipy.optimize import least_squares
+
+    if not hasattr(model, "creases") or len(model.creases) != 1:
+        raise GeometryError("a fit needs a model with one crease (no added creases)", field="crease")
+    crease = model.creases[0]
+    base = crease.base if crease.mode == "rectified" else crease
+    if crease.mode == "frames":
+        raise GeometryError("fit a design, not a motion frame", field="crease")
+    fields = free_fields(crease)
+    ok = np.all(np.isfinite(dot_xyz), axis=1)
+    dot_uv, dot_xyz = np.asarray(dot_uv)[ok], np.asarray(dot_xyz)[ok]
+    if len(dot_uv) < 3:
+        raise GeometryError(f"a fit needs at least 3 dots with 3D positions, got {len(dot_uv)}", field="dots")
+    if cloud_uv is None or len(cloud_uv) == 0:
+        cloud_uv, cloud_xyz = np.zeros((0, 2)), np.zeros((0, 3))
+    if len(cloud_uv) > max_cloud:
+        pick = np.random.default_rng(seed).choice(len(cloud_uv), max_cloud, replace=False)
+        cloud_uv, cloud_xyz = cloud_uv[pick], cloud_xyz[pick]
+    x_ctrl = [np.asarray(base.controls[f], dtype=float) for f in fields]
+    sizes = [len(c) for c in x_ctrl]
+    rulings = base.mode == "rulings"
+    start = np.concatenate(x_ctrl + ([np.atleast_1d(float(base.alpha_mid))] if rulings else []))
+
+    n_ctrl = len(start)
+    p0 = _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz)
+    # scales: angles in radians, torsion and curvature in 1/mm
+    scale = np.concatenate([np.full(s, 0.05 if f.startswith(("alpha", "beta")) else 5e-4)
+                            for f, s in zip(fields, sizes)] + ([np.array([0.05])] if rulings else []) +
+                           [np.full(3, 0.05), np.full(3, 5.0)])
+    evaluations = 0
+    smooth = [np.radians(smooth_deg) if f.startswith(("alpha", "beta")) else smooth_curvature for f in fields]
+    n_smooth = sum(max(s - 2, 0) for s in sizes)
+    bad = np.full(len(dot_uv) * 3 + len(cloud_uv) + n_smooth, 50.0)
+
+    def unpack(p):
+        values = np.split(p[:n_ctrl], np.cumsum(sizes)[:-1] if not rulings else np.cumsum(sizes))
+        return values, rotation_from_vector(p[n_ctrl:n_ctrl + 3]), p[n_ctrl + 3:]
+
+    def residuals(p):
+        nonlocal evaluations
+        evaluations += 1
+        values, R, t = unpack(p)
+        try:
+            m = _build(model, crease, fields, values)
+            mesh = m.mesh()
+        except (GeometryError, ValueError):
+            return bad
+        x, w, _ = on_mesh(mesh, dot_uv)
+        r_dot = np.where((w >= 0)[:, None], (x @ R.T + t - dot_xyz) / sigma_dot, 50.0).ravel()
+        xc, wc, nc = on_mesh(mesh, cloud_uv)
+        r_cloud = np.einsum("ij,ij->i", xc @ R.T + t - cloud_xyz, nc @ R.T) / sigma_depth
+        r_cloud = np.where(wc >= 0, r_cloud, 50.0)
+        # smoothness: the second differences of each field's control values, over their prior
+        r_smooth = [np.diff(v, 2) / sig for v, sig in zip(values, smooth) if len(v) > 2]
+        return np.concatenate([r_dot, r_cloud, *r_smooth])
+
+    sol = least_squares(residuals, p0, x_scale=scale, loss="soft_l1", f_scale=2.0,
+                        max_nfev=max_evaluations, method="trf")
+    values, R, t = unpack(sol.x)
+    fitted = _build(model, crease, fields, values)
+    r = residuals(sol.x)
+    nd, nc = len(dot_uv) * 3, len(cloud_uv)
+    dot_rms = float(np.sqrt(np.mean((r[:nd].reshape(-1, 3) * sigma_dot) ** 2) * 3)) if nd else float("nan")
+    cloud_rms = float(np.sqrt(np.mean((r[nd:nd + nc] * sigma_depth) ** 2))) if nc else float("nan")
+    controls = dict(zip(fields, values[:len(fields)]))
+    if rulings:
+        controls["alpha_mid"] = float(values[-1][0])
+    return FitResult(fitted, R, t, dot_rms, cloud_rms, evaluations, controls)
