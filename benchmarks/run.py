@@ -167,6 +167,22 @@ def optimisation_run(spec):
     return optimize(added, inner, spec.paper, index=1, cost=settings.pop("cost"), **settings)
 
 
+def rgbd_case():
+    """A synthetic capture of the bundled one-crease design (None without OpenCV)."""
+    try:
+        import cv2  # noqa: F401
+    except ImportError:
+        return None, None, None, None
+    from importlib import resources
+
+    from curvedfold.rgbd import DotPattern, Rig, capture
+
+    model = cf.load_spec(resources.files("curvedfold") / "examples" / "one-crease.toml")
+    pattern = DotPattern.over(model.paper, seed=1)
+    rig = Rig.default()
+    return capture(model, pattern, rig), rig, model, pattern
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
@@ -202,6 +218,20 @@ def main(argv=None) -> int:
     opt_spec, evaluations = optimisation_case()
     rows.append((f"optimisation of bundled added-optimize ({evaluations} evaluations, local search)",
                  median_ms(lambda: optimisation_run(opt_spec), max(1, rep // 10)), float("nan")))
+    cap, rig, model, pattern = rgbd_case()
+    if cap is not None:
+        from curvedfold.rgbd import detect, fit_model, reconstruct
+
+        rows.append(("rgbd: dot detection + naming, one 1280 x 720 image (target <= 200 ms)",
+                     median_ms(lambda: detect.identify(detect.detect_blobs(cap.rgb), pattern), rep), float("nan")))
+        rec = reconstruct(cap.rgb, cap.depth, rig, model, pattern)
+        rows.append(("rgbd: whole reconstruction of one capture (dots, cloud, 3D dots, rulings)",
+                     median_ms(lambda: reconstruct(cap.rgb, cap.depth, rig, model, pattern), max(1, rep // 10)),
+                     float("nan")))
+        d, sc = rec.dots, rec.surface_cloud
+        rows.append(("rgbd: fit of one-crease's alpha, tau and pose to that capture",
+                     median_ms(lambda: fit_model(model, d["uv"], d["xyz"], sc.uv, sc.points), max(1, rep // 10)),
+                     float("nan")))
 
     import subprocess
     import tempfile

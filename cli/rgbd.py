@@ -218,11 +218,11 @@ def _load_capture(capture: Path, camera: Path | None, spec: Path, dots: str, dot
 def _reconstruct(capture, rig, rgb, depth, model, pattern, rulings):
     from curvedfold.rgbd.reconstruct import CaptureError, reconstruct
 
-    try:
-        with library_errors():
+    with library_errors():
+        try:
             return reconstruct(rgb, depth, rig, model, pattern, rulings=rulings)
-    except CaptureError as err:
-        raise BadInput(f"{capture / 'rgb.png'}: {err}") from None
+        except CaptureError as err:
+            raise BadInput(f"{capture / 'rgb.png'}: {err}") from None
 
 
 @command.command("reconstruct")

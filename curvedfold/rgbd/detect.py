@@ -101,9 +101,16 @@ def detect_blobs(rgb: np.ndarray, *, thresholds=(28.0, 45.0, 70.0), area=(6, 400
 
     img = np.asarray(rgb, dtype=np.float32)
     found = []
+    lowest = min(thresholds)
     for c in range(3):
-        others = np.delete(img, c, axis=2).max(axis=2)
-        excess = np.clip(img[..., c] - others, 0, None)
+        others = np.maximum(img[..., (c + 1) % 3], img[..., (c + 2) % 3])
+        full = img[..., c] - others
+        # work on the box that holds this colour at all
+        rows_, cols_ = np.flatnonzero((full > lowest).any(axis=1)), np.flatnonzero((full > lowest).any(axis=0))
+        if rows_.size == 0:
+            continue
+        r0, c0 = rows_[0], cols_[0]
+        excess = np.clip(full[r0:rows_[-1] + 1, c0:cols_[-1] + 1], 0, None)
         per_level = []
         for level in sorted(thresholds):
             mask = (excess > level).astype(np.uint8)
@@ -115,9 +122,13 @@ def detect_blobs(rgb: np.ndarray, *, thresholds=(28.0, 45.0, 70.0), area=(6, 400
                 continue
             lab = labels.ravel()
             w = excess.ravel()
-            sel = np.isin(lab, ok)
-            idx = np.searchsorted(ok, lab[sel])
-            ys, xs = np.divmod(np.flatnonzero(sel), img.shape[1])
+            lut = np.full(n, -1, dtype=np.int64)
+            lut[ok] = np.arange(len(ok))
+            idx = lut[lab]
+            sel = idx >= 0
+            idx = idx[sel]
+            ys, xs = np.divmod(np.flatnonzero(sel), excess.shape[1])
+            ys, xs = ys + r0, xs + c0
             ws = w[sel]
             sw = np.bincount(idx, ws, len(ok))
             cx = np.bincount(idx, ws * xs, len(ok)) / sw
@@ -205,42 +216,6 @@ def _bases(xy: np.ndarray, tree: cKDTree, spacing: float):
     return out
 
 
-def _window_blobs(xy, tree, i, a, b, tol):
-    """The 3 x 3 blobs around blob ``i`` (row-major, rows along ``b``), stepping out from
-    the centre so that perspective and curvature may change the spacing: the four edge
-    neighbours from the axes, each corner from its two edge neighbours; None when one
-    is missing (farther than ``tol`` of the step), two coincide, or the two steps along
-    a row or column of the window differ by more than 1.6 times or 30 degrees (a fold
-    between them hides or squeezes a row of dots)."""
-    p0 = xy[i]
-    found = {(0, 0): i}
-    for u, v in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        step = v * a + u * b
-        d, j = tree.query(p0 + step)
-        if d > tol * np.linalg.norm(step):
-            return None
-        found[u, v] = j
-    for u in (1, -1):
-        for v in (1, -1):
-            pe, pf = xy[found[0, v]], xy[found[u, 0]]
-            pred = pe + pf - p0
-            d, j = tree.query(pred)
-            if d > tol * min(np.linalg.norm(pe - p0), np.linalg.norm(pf - p0)):
-                return None
-            found[u, v] = j
-    j = np.array([found[u, v] for u in (-1, 0, 1) for v in (-1, 0, 1)])
-    if len(set(j.tolist())) < 9:
-        return None
-    # a lattice: along every row and column of the window the two steps agree
-    g = xy[j].reshape(3, 3, 2)
-    for first, second in ((g[:, 1] - g[:, 0], g[:, 2] - g[:, 1]), (g[1] - g[0], g[2] - g[1])):
-        l1, l2 = np.linalg.norm(first, axis=1), np.linalg.norm(second, axis=1)
-        cos = np.einsum("ij,ij->i", first, second) / (l1 * l2)
-        if np.any(l1 > 1.35 * l2) or np.any(l2 > 1.35 * l1) or np.any(cos < np.cos(np.radians(20))):
-            return None
-    return j
-
-
 def _match(blobs, index, j):
     """The namings of a window of blobs ``j (9,)`` that the pattern holds (its four rotations)."""
     if j is None:
@@ -261,17 +236,68 @@ def _match(blobs, index, j):
     return out
 
 
+def _window_blobs_all(xy, tree, centre, a, b, tol) -> np.ndarray:
+    """The 3 x 3 blobs around blobs ``centre (n,)`` along directions ``a, b (n, 2)``:
+    ``(n, 9)`` blob indices (row-major, rows along ``b``), -1 rows where there is none.
+
+    Stepping out from the centre so that perspective and curvature may change the
+    spacing: the four edge neighbours from the axes, each corner from its two edge
+    neighbours. None when one is missing (farther than ``tol`` of the step), two
+    coincide, or the two steps along a row or column of the window differ by more
+    than 1.35 times or 20 degrees (a fold between them hides or squeezes a row of
+    dots)."""
+    n = len(centre)
+    out = np.full((n, 9), -1, dtype=np.int64)
+    if n == 0:
+        return out
+    p0 = xy[centre]
+    found = {(0, 0): centre}
+    ok = np.ones(n, dtype=bool)
+    for u, v in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+        step = v * a + u * b
+        d, j = tree.query(p0 + step)
+        ok &= d <= tol * np.linalg.norm(step, axis=1)
+        found[u, v] = j
+    for u in (1, -1):
+        for v in (1, -1):
+            pe, pf = xy[found[0, v]], xy[found[u, 0]]
+            d, j = tree.query(pe + pf - p0)
+            ok &= d <= tol * np.minimum(np.linalg.norm(pe - p0, axis=1), np.linalg.norm(pf - p0, axis=1))
+            found[u, v] = j
+    j = np.stack([found[u, v] for u in (-1, 0, 1) for v in (-1, 0, 1)], axis=1)
+    srt = np.sort(j, axis=1)
+    ok &= np.all(srt[:, 1:] != srt[:, :-1], axis=1)
+    g = xy[j].reshape(n, 3, 3, 2)
+    for first, second in ((g[:, :, 1] - g[:, :, 0], g[:, :, 2] - g[:, :, 1]),
+                          (g[:, 1] - g[:, 0], g[:, 2] - g[:, 1])):
+        l1, l2 = np.linalg.norm(first, axis=-1), np.linalg.norm(second, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cos = np.einsum("nij,nij->ni", first, second) / (l1 * l2)
+        ok &= np.all((l1 <= 1.35 * l2) & (l2 <= 1.35 * l1) & (cos >= np.cos(np.radians(20))), axis=1)
+    out[ok] = j[ok]
+    return out
+
+
 def _windows(blobs: Blobs, pattern: DotPattern, tree: cKDTree, spacing: float, tol: float):
-    """Named windows: list of ``(blob indices (9,), rows (9,), cols (9,))``."""
+    """Named windows: list of ``(blob indices (9,), rows (9,), cols (9,))``.
+
+    All candidate grid directions of all blobs are tried at once; each blob keeps the
+    first (in :func:`_bases`' order) whose window the pattern holds."""
     bases = _bases(blobs.xy, tree, spacing)
     index = pattern.window_index
+    owner = np.array([i for i, pairs in enumerate(bases) for _ in pairs], dtype=np.int64)
+    a = np.array([p[0] for pairs in bases for p in pairs]).reshape(-1, 2)
+    b = np.array([p[1] for pairs in bases for p in pairs]).reshape(-1, 2)
+    windows = _window_blobs_all(blobs.xy, tree, owner, a, b, tol)
     out = []
-    for i, pairs in enumerate(bases):
-        for a, b in pairs:
-            found = _match(blobs, index, _window_blobs(blobs.xy, tree, i, a, b, tol))
-            if found:
-                out.extend(found)
-                break
+    done = np.zeros(len(bases), dtype=bool)
+    for i, j in zip(owner, windows):  # candidates in order of preference per blob
+        if done[i] or j[0] < 0:
+            continue
+        found = _match(blobs, index, j)
+        if found:
+            out.extend(found)
+            done[i] = True
     return out
 
 

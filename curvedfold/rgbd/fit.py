@@ -12,10 +12,12 @@ a stray dot or depth pixel cannot pull the fit) minimises
 * for each of up to ``max_cloud`` cloud points with sheet coordinates, its
   distance along the model's normal to the model's point at its sheet position,
   over ``sigma_depth``;
-* the second differences of each field's control values, over ``smooth_deg``
-  (angles) or ``smooth_curvature`` (1/mm): a weak prior that keeps control values
-  the data barely see (near a crease's ends, often outside the sheet or hidden)
-  from wandering.
+* the change of the second differences of each field's control values from the
+  design's, over ``smooth_deg`` (angles) or ``smooth_curvature`` (1/mm): a prior that
+  the fold keeps the design's shape of alpha (and tau) along the crease, as the
+  motions of thesis 6.2.3 do (scaled and shifted), unless the data say otherwise; it
+  keeps control values the data barely see (near a crease's ends, often outside the
+  sheet or hidden) from wandering.
 
 Every evaluation rebuilds the model (a few milliseconds) and carries the sheet
 points onto its mesh. The start is the spec's design, posed onto the dots by
@@ -134,7 +136,7 @@ def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
 def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarray | None = None,
               cloud_xyz: np.ndarray | None = None, *, sigma_dot: float = 1.0, sigma_depth: float = 2.0,
               max_cloud: int = 1500, seed: int = 0, max_evaluations: int = 400,
-              smooth_deg: float = 2.0, smooth_curvature: float = 5e-4) -> FitResult:
+              smooth_deg: float = 1.0, smooth_curvature: float = 5e-4) -> FitResult:
     """Fit ``model``'s free control values and pose to dots and cloud points (module docstring).
 
     ``dot_uv (m, 2)`` sheet positions (mm) and ``dot_xyz (m, 3)`` their 3D positions in the
@@ -193,8 +195,9 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
         xc, wc, nc = on_mesh(mesh, cloud_uv)
         r_cloud = np.einsum("ij,ij->i", xc @ R.T + t - cloud_xyz, nc @ R.T) / sigma_depth
         r_cloud = np.where(wc >= 0, r_cloud, 50.0)
-        # smoothness: the second differences of each field's control values, over their prior
-        r_smooth = [np.diff(v, 2) / sig for v, sig in zip(values, smooth) if len(v) > 2]
+        # the design's shape: second differences of each field's control values as the design's
+        r_smooth = [(np.diff(v, 2) - np.diff(v0, 2)) / sig
+                    for v, v0, sig in zip(values, x_ctrl, smooth) if len(v) > 2]
         return np.concatenate([r_dot, r_cloud, *r_smooth])
 
     sol = least_squares(residuals, p0, x_scale=scale, loss="soft_l1", f_scale=2.0,
