@@ -84,6 +84,30 @@ def ruling_errors(rec, mesh, flat):
     return np.array(out)
 
 
+def model_ruling_errors(truth_mesh, fitted_mesh):
+    """Angle (deg) between each true ruling (in the pattern) and the fitted model's ruling
+    through its middle."""
+    def rulings(mesh):
+        e = mesh.edges[mesh.edge_kind == "ruling"]
+        a, b = mesh.vertices_2d[e[:, 0]], mesh.vertices_2d[e[:, 1]]
+        return a, b
+
+    ta, tb = rulings(truth_mesh)
+    fa, fb = rulings(fitted_mesh)
+    fd = (fb - fa) / np.linalg.norm(fb - fa, axis=1, keepdims=True)
+    flen = np.linalg.norm(fb - fa, axis=1)
+    out = []
+    for a, b in zip(ta, tb):
+        mid, u = (a + b) / 2, (b - a) / np.linalg.norm(b - a)
+        w = mid - fa
+        dist = np.abs(fd[:, 0] * w[:, 1] - fd[:, 1] * w[:, 0])
+        along = np.einsum("ij,ij->i", w, fd)
+        dist = np.where((along >= 0) & (along <= flen), dist, np.inf)
+        if np.isfinite(dist.min()) and dist.min() < 2.0:
+            out.append(np.degrees(np.arccos(min(1.0, abs(float(u @ fd[np.argmin(dist)]))))))
+    return np.array(out)
+
+
 def _touches(poly, seg) -> bool:
     """Whether both ends of the segment are vertices of the face polygon."""
     return all(np.min(np.linalg.norm(poly - p, axis=1)) < 1e-3 for p in seg)
@@ -118,12 +142,15 @@ def measure(name: str, label: str, mesh, alpha_true, *, rulings: bool = True, se
     inside = model.paper.contains(model.creases[0].X2d)
     alpha_fit = np.degrees(fit.model.creases[0].params["alpha"])
     errors = ruling_errors(rec, mesh, model.mesh()) if rulings else np.zeros(0)
+    fitted_errors = model_ruling_errors(mesh, fit.model.mesh())
     return {"design": name, "state": label, "visible": int(visible.sum()),
             "named_visible_pct": 100.0 * float((named & visible).sum()) / max(int(visible.sum()), 1),
             "wrong": wrong, "rulings": int(errors.size),
             "ruling_err_median_deg": float(np.median(errors)) if errors.size else float("nan"),
             "ruling_err_max_deg": float(errors.max()) if errors.size else float("nan"),
             "fit_rms_mm": float(np.sqrt(np.nanmean(dist ** 2))),
+            "fit_ruling_err_max_deg": float(fitted_errors.max()) if fitted_errors.size else float("nan"),
+            "fit_ruling_err_median_deg": float(np.median(fitted_errors)) if fitted_errors.size else float("nan"),
             "alpha_err_deg": float(np.max(np.abs(alpha_fit - alpha_true)[inside])),
             "seconds": {"capture": t1 - t0, "reconstruct": t2 - t1, "fit": t3 - t2}}
 
@@ -138,17 +165,21 @@ def main(argv=None) -> int:
         for label, mesh, alpha in states(spec):
             r = measure(name, label, mesh, alpha, rulings=not args.quick)
             rows.append(r)
-            print(f"{name:20s} {label:10s} visible {r['visible']:3d}  named {r['named_visible_pct']:5.1f} %  "
-                  f"wrong {r['wrong']}  rulings {r['rulings']:2d} err median {r['ruling_err_median_deg']:4.2f} "
-                  f"max {r['ruling_err_max_deg']:5.2f} deg  fit RMS {r['fit_rms_mm']:.3f} mm  "
-                  f"alpha err {r['alpha_err_deg']:.2f} deg  "
-                  f"({r['seconds']['capture']:.1f} + {r['seconds']['reconstruct']:.1f} + {r['seconds']['fit']:.1f} s)",
-                  flush=True)
+            print(f"{name:18s} {label:9s} visible {r['visible']:3d} named {r['named_visible_pct']:5.1f} % "
+                  f"wrong {r['wrong']} | cloud rulings {r['rulings']:2d} err median {r['ruling_err_median_deg']:5.2f} "
+                  f"max {r['ruling_err_max_deg']:5.2f} deg | fit RMS {r['fit_rms_mm']:.3f} mm "
+                  f"alpha err {r['alpha_err_deg']:.2f} deg, its rulings err median {r['fit_ruling_err_median_deg']:.2f} "
+                  f"max {r['fit_ruling_err_max_deg']:.2f} deg  "
+                  f"| {r['seconds']['reconstruct']:.1f} + {r['seconds']['fit']:.1f} s", flush=True)
     worst = {"named_visible_pct": min(r["named_visible_pct"] for r in rows),
              "wrong": sum(r["wrong"] for r in rows), "fit_rms_mm": max(r["fit_rms_mm"] for r in rows),
-             "alpha_err_deg": max(r["alpha_err_deg"] for r in rows)}
+             "alpha_err_deg": max(r["alpha_err_deg"] for r in rows),
+             "fit_ruling_err_max_deg": max(r["fit_ruling_err_max_deg"] for r in rows)}
+    errs = [r for r in rows if r["rulings"]]
     print(f"worst: named {worst['named_visible_pct']:.1f} %, wrong {worst['wrong']}, fit RMS "
-          f"{worst['fit_rms_mm']:.3f} mm, alpha error {worst['alpha_err_deg']:.2f} deg")
+          f"{worst['fit_rms_mm']:.3f} mm, alpha error {worst['alpha_err_deg']:.2f} deg, fitted model's rulings "
+          f"{worst['fit_ruling_err_max_deg']:.2f} deg; rulings from the cloud alone: "
+          f"{sum(r['rulings'] for r in errs)} in {len(errs)} captures")
     return 0
 
 

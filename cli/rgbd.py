@@ -322,7 +322,7 @@ def fit_cmd(capture, camera, spec, out, report, dots, dot_seed, pitch_mm, overwr
     from curvedfold.rgbd.fit import fit_model
 
     check_targets([out] + ([report] if report else []), overwrite)
-    rig, rgb, depth, model, pattern, truth = _load_capture(capture, camera, spec, dots, dot_seed, pitch_mm)
+    rig, rgb, depth, model, pattern, _ = _load_capture(capture, camera, spec, dots, dot_seed, pitch_mm)
     rec = _reconstruct(capture, rig, rgb, depth, model, pattern, False)
     d, sc = rec.dots, rec.surface_cloud
     with library_errors():

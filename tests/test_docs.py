@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings", "curvedfold.multicrease",
-           "curvedfold.mesh", "curvedfold.developability", "curvedfold.spec"]
+           "curvedfold.mesh", "curvedfold.developability", "curvedfold.spec", "curvedfold.rgbd.pattern"]
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 

@@ -19,7 +19,7 @@ from curvedfold.exchange.capture import (dumps_toml, read_capture, read_image, r
 from curvedfold.rgbd import calibrate, cloud, detect, ruled, synth  # noqa: E402
 from curvedfold.rgbd.camera import Camera, Rig, rotation_from_vector  # noqa: E402
 from curvedfold.rgbd.fit import fit_model, kabsch  # noqa: E402
-from curvedfold.rgbd.locate import locate, on_mesh  # noqa: E402
+from curvedfold.rgbd.locate import locate  # noqa: E402
 from curvedfold.rgbd.pattern import DotPattern, window_codes  # noqa: E402
 from curvedfold.rgbd.reconstruct import CaptureError, reconstruct  # noqa: E402
 

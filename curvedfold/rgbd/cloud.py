@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .camera import Rig
-from .locate import barycentric_2d
+
 
 __all__ = ["Cloud", "SurfaceCloud", "lift_dots", "register", "regions", "sheet_coordinates"]
 

@@ -1,24 +1,30 @@
-"""Rulings and a polygon model of one surface from its point cloud (thesis 5.1.4, after
+r"""Rulings and a polygon model of one surface from its point cloud (thesis 5.1.4, after
 Perriollat and Bartoli 2013).
 
 Sample points are placed along the surface's boundary on the sheet (creases and
-sheet edges); every pair whose segment lies inside the surface is a candidate
-ruling. A candidate is scored by the cloud points within a band around its segment
-(sheet coordinates, the 3D points from the depth camera): on a developable surface
-the tangent plane is constant along a ruling, so in a frame with ``s`` along the
-segment and ``y`` across it, the points' height over their mean plane,
+sheet edges); the segments between them that lie inside the surface are the
+candidate rulings. A candidate is judged by the cloud points within a band around
+it (sheet coordinates; the 3D points from the depth camera): on a developable
+surface the tangent plane is constant along a ruling, so in a frame with ``s`` along
+the segment and ``y`` across it, the points' height over their mean plane,
 
-.. math::  z = a + b s + c y + d\\,s y + e y^2 + f s^2 + g\\,s y^2,
+.. math::  z = a + b s + c y + d\,s y + e y^2 + f s^2 + g\,s y^2,
 
-has no twist, ``d = 0``. Along a segment at an angle ``delta`` to the ruling, ``d``
-is about ``kappa delta`` (``kappa`` the curvature across), so the score is the
-twist's t-statistic ``|d| / se(d)``, which averages the sensor noise over the whole
-band rather than testing the straightness of a thin line (whose deviation is only
-second order in ``delta``). Candidates covered by points along most of their length
-and with ``|t|`` below a threshold are kept; a candidate crossing a better one, or
-ending within ``min_gap`` of both ends of a better one, is dropped. Each face between
-consecutive rulings gets a least-squares plane (an affine map of the sheet into 3D
-fitted to its points): the polygon model (figure 5-9).
+has no twist, ``d = 0``. At an angle ``delta`` to the ruling, ``d`` is about
+``kappa delta`` (``kappa`` the curvature across the rulings), so the twist, a
+least-squares coefficient over the whole band, sees the direction to first order,
+where the straightness of a thin line would see it only to second. From each
+boundary sample the candidates are taken in order of direction; where ``d`` changes
+sign smoothly and significantly, and the bending along (``f``) is small there (the
+twist vanishes across the rulings too), the ruling's direction is interpolated, with
+the standard error ``se(d) / |dd/dtheta|``. Directions less precise than a bound are
+not kept (where the surface is too flat for the noise, no direction stands out); a
+ruling crossing a more precise one, or ending within ``min_gap`` of both ends of one,
+is dropped. Each face between the rulings gets a least-squares plane (an affine map
+of the sheet into 3D fitted to its points): the polygon model (figure 5-9).
+
+The directions are only as good as the curvature across the rulings allows against
+the depth noise; ``benchmarks/rgbd_accuracy.py`` measures them against the model's.
 """
 
 from __future__ import annotations
@@ -55,19 +61,6 @@ def _boundary_samples(region, spacing: float) -> np.ndarray:
     ring = region.exterior
     n = max(8, int(np.ceil(ring.length / spacing)))
     return np.array([ring.interpolate(t, normalized=True).coords[0] for t in np.arange(n) / n])
-
-
-def _twist(s, y, z):
-    """Twist coefficient and its t-statistic of the fit in the module docstring."""
-    a = np.c_[np.ones_like(s), s, y, s * y, y * y, s * s, s * y * y]
-    coef, res, rank, _ = np.linalg.lstsq(a, z, rcond=None)
-    if rank < a.shape[1] or len(z) <= a.shape[1] + 3:
-        return np.nan, np.inf
-    dof = len(z) - a.shape[1]
-    sigma2 = float(np.sum((z - a @ coef) ** 2)) / dof
-    cov = np.linalg.pinv(a.T @ a) * sigma2
-    se = np.sqrt(cov[3, 3])
-    return coef[3], abs(coef[3]) / se if se > 0 else np.inf
 
 
 def _band_twist(uv, points, p, t, L, band):
