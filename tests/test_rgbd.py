@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from importlib import resources
 from pathlib import Path
@@ -10,7 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-cv2 = pytest.importorskip("cv2", reason="OpenCV (the rgbd extra) is not installed")
+try:
+    import cv2  # noqa: F401
+except ImportError:  # the test extra installs it; CI must not pass by skipping
+    if os.environ.get("CI", "").lower() == "true":
+        raise
+    pytest.skip("OpenCV (opencv-python-headless, in the test and rgbd extras) is not installed",
+                allow_module_level=True)
 
 import curvedfold as cf  # noqa: E402
 from curvedfold.errors import GeometryError, SpecError  # noqa: E402
