@@ -56,9 +56,10 @@ def dot_under(truth, mesh, rig, pattern, xy):
     return np.where(ok, rc[:, 0] * pattern.shape[1] + rc[:, 1], -1)
 
 
-def ruling_errors(rec, mesh, flat):
-    """Angle (deg) between each estimated ruling and the model's ruling through its middle,
-    for rulings that bound a face with at least 20 points and lie in a ruled face."""
+def ruling_errors(rec, flat):
+    """Angle (deg) between each estimated ruling and the true model's ruling through its middle
+    (``flat``: the captured state's mesh, whose pattern carries that state's rulings), for
+    rulings that bound a face with at least 20 points and lie in a ruled face."""
     edges = flat.edges[flat.edge_kind == "ruling"]
     a, b = flat.vertices_2d[edges[:, 0]], flat.vertices_2d[edges[:, 1]]
     d = (b - a) / np.linalg.norm(b - a, axis=1, keepdims=True)
@@ -141,7 +142,7 @@ def measure(name: str, label: str, mesh, alpha_true, *, rulings: bool = True, se
     dist = np.linalg.norm((xt @ R.T + t) - (xf @ fit.R.T + fit.t), axis=1)
     inside = model.paper.contains(model.creases[0].X2d)
     alpha_fit = np.degrees(fit.model.creases[0].params["alpha"])
-    errors = ruling_errors(rec, mesh, model.mesh()) if rulings else np.zeros(0)
+    errors = ruling_errors(rec, mesh) if rulings else np.zeros(0)
     fitted_errors = model_ruling_errors(mesh, fit.model.mesh())
     return {"design": name, "state": label, "visible": int(visible.sum()),
             "named_visible_pct": 100.0 * float((named & visible).sum()) / max(int(visible.sum()), 1),

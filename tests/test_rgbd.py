@@ -241,21 +241,20 @@ def test_rulings_of_a_cylinder_and_a_cone(kind):
         u = (seg[1] - seg[0]) / np.linalg.norm(seg[1] - seg[0])
         err.append(np.degrees(np.arccos(min(1.0, abs(u @ direction(seg.mean(axis=0)))))))
     assert max(err) < 3.0, err
-    # the polygon model: each face's least-squares plane passes near the true surface there
+    # the polygon model: each face's plane, fitted to noisy points, is nearly as close to the true
+    # surface as the best plane for the face can be
+    import shapely
+
     assert sum(n for _, _, n in est.faces) == len(uv)
     for poly, xyz, n in est.faces:
         if n >= 20:
-            centre = np.asarray(shapely_centroid(poly))
-            a = np.c_[poly, np.ones(len(poly))]
-            coef = np.linalg.lstsq(a, xyz, rcond=None)[0]
-            assert np.linalg.norm(np.r_[centre, 1] @ coef - (surface(centre[None])[0] + offset)) < 2.0
-
-
-def shapely_centroid(poly):
-    import shapely
-
-    c = shapely.Polygon(poly).centroid
-    return c.x, c.y
+            inside = shapely.contains_xy(shapely.Polygon(poly), uv[:, 0], uv[:, 1])
+            coef = np.linalg.lstsq(np.c_[poly, np.ones(len(poly))], xyz, rcond=None)[0]
+            a = np.c_[uv[inside], np.ones(inside.sum())]
+            true = surface(uv[inside]) + offset
+            best = a @ np.linalg.lstsq(a, true, rcond=None)[0]  # the best affine piece for the truth
+            rms = np.sqrt(np.mean(np.sum((a @ coef - true) ** 2, axis=1)))
+            assert rms < np.sqrt(np.mean(np.sum((best - true) ** 2, axis=1))) + 0.3
 
 
 def test_face_planes_of_a_flat_sheet():
@@ -356,12 +355,14 @@ def test_end_to_end_on_three_designs_at_three_states(name, label):
     assert r["alpha_err_deg"] <= 2.0, r
 
 
-def test_rulings_of_a_capture_follow_the_model():
-    spec = example("one-crease")
-    mesh, alpha = next((m, a) for lab, m, a in rgbd_accuracy.states(spec) if lab == "design")
-    r = rgbd_accuracy.measure("one-crease", "design", mesh, alpha, rulings=True)
-    assert r["rulings"] >= 5
-    assert r["ruling_err_median_deg"] < 3.0, r
+@pytest.mark.parametrize("name", ["one-crease", "one-crease-rulings"])
+def test_rulings_of_a_capture_follow_the_model(name):
+    spec = example(name)
+    mesh, alpha = next((m, a) for lab, m, a in rgbd_accuracy.states(spec) if lab == "folded-45")
+    r = rgbd_accuracy.measure(name, "folded-45", mesh, alpha, rulings=True)
+    assert r["rulings"] >= 8
+    assert r["ruling_err_max_deg"] < 3.0, r
+    assert r["fit_ruling_err_median_deg"] < 2.0, r
 
 
 def test_a_fit_needs_a_crease_fixed_on_the_sheet():
@@ -421,7 +422,11 @@ def test_cli_calibrate_reconstruct_fit(cli_capture):
     import trimesh
 
     assert len(trimesh.load(rec / "cloud.ply").vertices) > 5000
-    assert json.loads((rec / "summary.json").read_text())["surfaces"][0]["rulings"] >= 3
+    surfaces = json.loads((rec / "summary.json").read_text())["surfaces"]
+    faces = sum(line.startswith("f ") for line in (rec / "polygon.obj").read_text().splitlines())
+    assert faces == sum(s["faces"] for s in surfaces if s["faces"]) - sum(
+        1 for s in json.loads((rec / "rulings.json").read_text())["surfaces"] if s
+        for f in s["faces"] if f["points"] < 3)
     fitted = root / "fitted.toml"
     result = runner.invoke(main, ["rgbd", "fit", str(cap), "--camera", str(cam), "--spec", str(spec),
                                   "-o", str(fitted), "--report", str(root / "fit.json")])

@@ -20,7 +20,8 @@ twist vanishes across the rulings too), the ruling's direction is interpolated, 
 the standard error ``se(d) / |dd/dtheta|``. Directions less precise than a bound are
 not kept (where the surface is too flat for the noise, no direction stands out); a
 ruling crossing a more precise one, or ending within ``min_gap`` of both ends of one,
-is dropped. Each face between the rulings gets a least-squares plane (an affine map
+is dropped, and so is one that no neighbour confirms (within 40 mm, turned by at most
+8 degrees). Each face between the rulings gets a least-squares plane (an affine map
 of the sheet into 3D fitted to its points): the polygon model (figure 5-9).
 
 The directions are only as good as the curvature across the rulings allows against
@@ -103,7 +104,7 @@ def _twist(s, y, z):
 
 
 def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: float = 6.0,
-                     band: float = 30.0, min_length: float = 25.0, max_error_deg: float = 1.5,
+                     band: float = 36.0, min_length: float = 25.0, max_error_deg: float = 1.0,
                      min_coverage: float = 0.8, min_gap: float = 8.0) -> EstimatedRulings:
     """Rulings and polygon model of the surface ``region`` (a shapely polygon on the sheet)
     from its cloud: sheet positions ``uv (n, 2)`` and 3D points ``(n, 3)``.
@@ -169,7 +170,7 @@ def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: flo
             if q is None or np.linalg.norm(q - p) < min_length:
                 continue
             found.append((np.degrees(error), min(cov[k], cov[k + 1]), int(rows[k][3]), p, q))
-    chosen = _non_crossing(found, min_gap)
+    chosen = _supported(_non_crossing(found, min_gap))
     segs = np.array([[c[3], c[4]] for c in chosen]).reshape(-1, 2, 2)
     faces = _faces(region, segs, uv, points)
     return EstimatedRulings(segs, np.array([c[0] for c in chosen]), np.array([c[1] for c in chosen]),
@@ -208,6 +209,21 @@ def _non_crossing(found, min_gap):
         if not clash:
             chosen.append(c)
     return chosen
+
+
+def _supported(chosen, *, near: float = 40.0, max_turn_deg: float = 8.0):
+    """The rulings that a neighbour within ``near`` mm (between midpoints) confirms, turned by at
+    most ``max_turn_deg``: rulings turn smoothly across a surface, and a direction found once
+    on its own is as likely noise."""
+    if len(chosen) < 2:
+        return []
+    mid = np.array([(c[3] + c[4]) / 2 for c in chosen])
+    d = np.array([(c[4] - c[3]) / np.linalg.norm(c[4] - c[3]) for c in chosen])
+    dist = np.linalg.norm(mid[:, None] - mid[None], axis=-1)
+    turn = np.degrees(np.arccos(np.clip(np.abs(d @ d.T), 0, 1)))
+    ok = (dist <= near) & (turn <= max_turn_deg)
+    np.fill_diagonal(ok, False)
+    return [c for c, keep in zip(chosen, ok.any(axis=1)) if keep]
 
 
 def _cross(p, q, r, s) -> bool:
