@@ -156,10 +156,29 @@ def measure(name: str, label: str, mesh, alpha_true, *, rulings: bool = True, se
             "seconds": {"capture": t1 - t0, "reconstruct": t2 - t1, "fit": t3 - t2}}
 
 
+def calibration(views: int = 20) -> None:
+    """Calibrate the default rig from synthetic checkerboards and print the errors."""
+    from curvedfold.rgbd.calibrate import calibrate_rig, find_corners
+
+    rig = Rig.default()
+    boards = synth.checkerboards(rig, views=views, seed=0)
+    cal = calibrate_rig([find_corners(c) for c, _, _ in boards], [find_corners(d) for _, d, _ in boards],
+                        colour_size=(rig.colour.width, rig.colour.height),
+                        depth_size=(rig.depth.width, rig.depth.height))
+    got = cal.rig
+    print(f"calibration from {views} synthetic views ({cal.views} seen by both cameras): focal lengths "
+          f"colour {100 * (got.colour.fx / rig.colour.fx - 1):+.3f} % / {100 * (got.colour.fy / rig.colour.fy - 1):+.3f} %, "
+          f"depth {100 * (got.depth.fx / rig.depth.fx - 1):+.3f} % / {100 * (got.depth.fy / rig.depth.fy - 1):+.3f} %; "
+          f"depth-to-colour translation off by {np.linalg.norm(got.t - rig.t):.2f} mm; "
+          f"RMS reprojection {cal.colour_rms:.3f} / {cal.depth_rms:.3f} / {cal.stereo_rms:.3f} px", flush=True)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one design only, no rulings")
     args = parser.parse_args(argv)
+    if not args.quick:
+        calibration()
     rows = []
     for name in DESIGNS[:1] if args.quick else DESIGNS:
         spec = read_spec(resources.files("curvedfold") / "examples" / f"{name}.toml")
