@@ -120,9 +120,9 @@ def synth(spec, camera, out_dir, frame, to, frames, noise_mm, tilt_deg, azimuth_
     write_atomic(out_dir / "camera.true.toml", rig_toml(rig, comment="the true cameras of this synthetic capture").encode())
     if views:
         (out_dir / "checkerboard").mkdir(exist_ok=True)
-        boards = sy.checkerboards(rig, views=views, board=_board(board), square_mm=square_mm, seed=seed)
-        with progress(list(enumerate(boards)), "checkerboards") as bar:
-            for i, (colour, amplitude, _) in bar:
+        boards = sy.board_views(rig, views=views, board=_board(board), square_mm=square_mm, seed=seed)
+        with progress(range(views), "checkerboards") as bar:
+            for i, (colour, amplitude, _) in zip(bar, boards):
                 write_image(out_dir / "checkerboard" / f"colour_{i:02d}.png", colour)
                 write_image(out_dir / "checkerboard" / f"ir_{i:02d}.png", amplitude)
     seen = int(np.sum(truth["dots"]["visible"]))

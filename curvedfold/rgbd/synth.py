@@ -22,7 +22,7 @@ from .locate import on_mesh
 from .pattern import PAPER_RGB, DotPattern, texture
 from .render import cast, cells_for, nearest_hit, pixel_rays
 
-__all__ = ["Capture", "Settings", "capture", "checkerboards", "default_pose", "depth_pose"]
+__all__ = ["Capture", "Settings", "board_views", "capture", "checkerboards", "default_pose", "depth_pose"]
 
 
 @dataclass(frozen=True)
@@ -227,16 +227,22 @@ def _board_image(camera, rays, pose, board, square_mm, settings, rng, *, grey: b
 
 def checkerboards(rig: Rig, *, views: int = 20, board=(9, 6), square_mm: float = 20.0,
                   settings: Settings = Settings(blur_px=0.6), seed: int = 0):
-    """``views`` pairs ``(colour (H, W, 3), depth-camera amplitude (h, w))`` of a checkerboard
-    in random poses seen whole by both cameras, and the board poses (world = colour camera)."""
+    """``views`` triples ``(colour (H, W, 3), depth-camera amplitude (h, w), board pose)`` of a
+    checkerboard in random poses seen whole by both cameras (world = colour camera)."""
+    return list(board_views(rig, views=views, board=board, square_mm=square_mm, settings=settings, seed=seed))
+
+
+def board_views(rig: Rig, *, views: int = 20, board=(9, 6), square_mm: float = 20.0,
+                settings: Settings = Settings(blur_px=0.6), seed: int = 0):
+    """:func:`checkerboards` one view at a time (a generator), for progress on long runs."""
     rng = np.random.default_rng(seed)
     pts = board_points(board, square_mm)
     centre = pts.mean(axis=0)
-    out = []
+    made = 0
     tries = 0
     colour_rays = pixel_rays(rig.colour, supersample=settings.supersample)
     depth_rays = pixel_rays(rig.depth, supersample=settings.supersample)
-    while len(out) < views:
+    while made < views:
         tries += 1
         if tries > 100 * views:
             raise RuntimeError("could not place the checkerboard in view of both cameras")
@@ -254,8 +260,8 @@ def checkerboards(rig: Rig, *, views: int = 20, board=(9, 6), square_mm: float =
                               grey=False)
         amplitude = _board_image(rig.depth, depth_rays, (rig.R.T @ R, rig.R.T @ (t - rig.t)), board,
                                  square_mm, settings, rng, grey=True)
-        out.append((colour, amplitude, (R, t)))
-    return out
+        made += 1
+        yield colour, amplitude, (R, t)
 
 
 def _within(px, camera, margin):
