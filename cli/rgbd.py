@@ -215,12 +215,22 @@ def _load_capture(capture: Path, camera: Path | None, spec: Path, dots: str, dot
     return rig, rgb, depth, model, pattern, truth
 
 
+def _stage(name: str) -> None:
+    """The reconstruction's stage on a terminal (stderr), nothing when piped."""
+    import sys
+
+    if sys.stderr.isatty():
+        click.echo(f"\r\033[K{name} ..." if name else "\r\033[K", nl=False, err=True)
+
+
 def _reconstruct(capture, rig, rgb, depth, model, pattern, rulings):
     from curvedfold.rgbd.reconstruct import CaptureError, reconstruct
 
     with library_errors():
         try:
-            return reconstruct(rgb, depth, rig, model, pattern, rulings=rulings)
+            rec = reconstruct(rgb, depth, rig, model, pattern, rulings=rulings, progress=_stage)
+            _stage("")
+            return rec
         except CaptureError as err:
             raise BadInput(f"{capture / 'rgb.png'}: {err}") from None
 

@@ -50,21 +50,28 @@ class Reconstruction:
 
 
 def reconstruct(rgb: np.ndarray, depth: np.ndarray, rig, model, pattern: DotPattern, *,
-                rulings: bool = True, lift_radius: float | None = None) -> Reconstruction:
+                rulings: bool = True, lift_radius: float | None = None, progress=None) -> Reconstruction:
     """Name the dots of ``rgb``, register ``depth``, give the cloud sheet coordinates, lift the
     dots, and (``rulings``) estimate each surface's rulings and polygon model.
 
     ``model`` gives the crease pattern (its flat mesh is used); ``lift_radius`` (mm) is the
-    neighbourhood of a dot's fit, 1.2 pitches by default.
+    neighbourhood of a dot's fit, 1.2 pitches by default; ``progress(stage: str)``, when
+    given, is told each stage as it starts.
     """
     import shapely
 
+    def stage(name):
+        if progress is not None:
+            progress(name)
+
+    stage("dots")
     blobs = detect_blobs(rgb)
     ident = identify(blobs, pattern)
     named = ident.named
     if len(named) < 3:
         raise CaptureError(f"found {len(named)} dot(s) of the pattern in the colour image "
                            f"({len(blobs)} blobs); at least 3 are needed")
+    stage("point cloud")
     cloud = cl.register(depth, rig, rgb)
     if len(cloud.points) == 0:
         raise CaptureError("the depth image has no valid pixel")
@@ -86,5 +93,7 @@ def reconstruct(rgb: np.ndarray, depth: np.ndarray, rig, model, pattern: DotPatt
     est = []
     for k, region in enumerate(surfaces):
         part = sc.of(k)
+        if rulings:
+            stage(f"rulings of surface {k + 1} of {len(surfaces)}")
         est.append(estimate_rulings(region, part.uv, part.points) if rulings and len(part.uv) >= 100 else None)
     return Reconstruction(blobs, ident, cloud, surfaces, sc, dots, est)
