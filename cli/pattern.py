@@ -55,6 +55,10 @@ def command(spec, out, dots, dot_seed, pitch_mm, png_px_per_mm, overwrite):
     from curvedfold.exchange.svg import with_dots
     from curvedfold.rgbd.pattern import texture
 
+    if png_px_per_mm > 0:
+        from .rgbd import require_opencv
+
+        require_opencv()
     model = load(spec)
     pattern = make_pattern(model, dots, dot_seed, pitch_mm)
     targets = [out, out.with_suffix(".json")] + ([out.with_suffix(".png")] if png_px_per_mm > 0 else [])

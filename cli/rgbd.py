@@ -53,6 +53,16 @@ def command() -> None:
     finds the cameras from checkerboard images, reconstruct names the dots and
     recovers each surface's point cloud, rulings and polygon model, and fit fits the
     spec's crease parameters to the capture."""
+    require_opencv()
+
+
+def require_opencv() -> None:
+    """A one-line error (exit 1) when OpenCV, the rgbd extra, is not installed."""
+    try:
+        import cv2  # noqa: F401
+    except ImportError:
+        raise click.ClickException("this needs OpenCV: pip install 'curvedfold[rgbd]' "
+                                   "(opencv-python-headless)") from None
 
 
 @command.command("synth")

@@ -502,3 +502,14 @@ def test_cli_bad_input_is_one_line_exit_2(cli_capture, tmp_path):
     (blank / "rgb.png").write_bytes(b"junk")
     assert "rgb.png: not a readable image" in run("fit", str(blank), "--spec", str(spec), "-o", str(tmp_path / "f.toml"))
     assert "--frame 99" in run("synth", str(spec), "-o", str(tmp_path / "s"), "--frame", "99", "--views", "0")
+
+
+def test_cli_without_opencv_says_how_to_install(cli_capture, monkeypatch):
+    runner, main, root, spec = cli_capture
+    monkeypatch.setitem(sys.modules, "cv2", None)  # import cv2 now raises ImportError
+    result = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(root / "x")])
+    assert result.exit_code == 1 and "pip install 'curvedfold[rgbd]'" in result.output
+    result = runner.invoke(main, ["pattern", str(spec), "-o", str(root / "x.svg")])
+    assert result.exit_code == 1 and "OpenCV" in result.output
+    result = runner.invoke(main, ["pattern", str(spec), "-o", str(root / "y.svg"), "--png-px-per-mm", "0"])
+    assert result.exit_code == 0, result.output
