@@ -24,11 +24,6 @@ square_option = click.option("--square-mm", type=click.FloatRange(min=0, min_ope
                              show_default=True, help="Side of a checkerboard square.")
 
 
-def _board(value: str) -> tuple[int, int]:
-    cols, rows = parse_dots(value)[::-1]
-    return rows, cols
-
-
 def _rig(path: Path | None):
     from curvedfold.exchange.capture import read_rig
     from curvedfold.rgbd.camera import Rig
@@ -130,7 +125,7 @@ def synth(spec, camera, out_dir, frame, to, frames, noise_mm, tilt_deg, azimuth_
     write_atomic(out_dir / "camera.true.toml", rig_toml(rig, comment="the true cameras of this synthetic capture").encode())
     if views:
         (out_dir / "checkerboard").mkdir(exist_ok=True)
-        boards = sy.board_views(rig, views=views, board=_board(board), square_mm=square_mm, seed=seed)
+        boards = sy.board_views(rig, views=views, board=parse_dots(board), square_mm=square_mm, seed=seed)
         with progress(range(views), "checkerboards") as bar:
             for i, (colour, amplitude, _) in zip(bar, boards):
                 write_image(out_dir / "checkerboard" / f"colour_{i:02d}.png", colour)
@@ -158,7 +153,7 @@ def calibrate(images, out, board, square_mm, corners, free_k3, overwrite):
     from curvedfold.rgbd.calibrate import CalibrationError, calibrate_rig, find_corners
 
     check_targets([out], overwrite)
-    cols, rows = _board(board)
+    cols, rows = parse_dots(board)  # the board is given columns x rows
     n_corners = cols * rows
     hand = {}
     if corners is not None:
@@ -262,7 +257,7 @@ def reconstruct_cmd(capture, camera, spec, out_dir, no_rulings, dots, dot_seed, 
 
     The dot pattern is the capture's pattern.json, else --dots/--dot-seed/--pitch-mm."""
     from curvedfold.exchange import write_atomic
-    from curvedfold.exchange.capture import write_ply
+    from curvedfold.exchange.capture import polygon_obj, write_ply
 
     rig, rgb, depth, model, pattern, _ = _load_capture(capture, camera, spec, dots, dot_seed, pitch_mm)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -279,20 +274,7 @@ def reconstruct_cmd(capture, camera, spec, out_dir, no_rulings, dots, dot_seed, 
         part = rec.surface_cloud.of(k)
         write_ply(out_dir / f"surface_{k}.ply", part.points)
     _write_json(out_dir / "rulings.json", {"surfaces": [None if r is None else r.to_dict() for r in rec.rulings]})
-    obj = ["# curvedfold rgbd polygon model: faces between estimated rulings, least-squares planes (mm,"
-           " colour camera frame)"]
-    v = 0
-    for k, r in enumerate(rec.rulings):
-        if r is None:
-            continue
-        obj.append(f"g surface_{k}")
-        for poly, xyz, n in r.faces:
-            if n < 3:
-                continue
-            obj += [f"v {x:.4f} {y:.4f} {z:.4f}" for x, y, z in xyz]
-            obj.append("f " + " ".join(str(v + i + 1) for i in range(len(xyz))))
-            v += len(xyz)
-    write_atomic(out_dir / "polygon.obj", ("\n".join(obj) + "\n").encode())
+    write_atomic(out_dir / "polygon.obj", polygon_obj(rec.rulings))
     summary = rec.summary()
     _write_json(out_dir / "summary.json", summary)
     click.echo(f"dots: {summary['blobs']} blobs, {summary['named']} named "

@@ -24,7 +24,8 @@ import numpy as np
 from ..errors import SpecError
 from . import write_atomic
 
-__all__ = ["dumps_toml", "read_capture", "read_image", "read_rig", "rig_toml", "write_image", "write_ply"]
+__all__ = ["dumps_toml", "polygon_obj", "read_capture", "read_image", "read_rig", "rig_toml", "write_image",
+           "write_ply"]
 
 _ID_KEY = b"curvedfold-capture"
 
@@ -237,3 +238,22 @@ def write_ply(path: str | Path, points: np.ndarray, rgb: np.ndarray | None = Non
         rows = [f"{r} {a} {b} {d}" for r, (a, b, d) in zip(rows, c)]
     write_atomic(path, ("\n".join(head + ["end_header"] + rows) + "\n").encode())
     return Path(path)
+
+
+def polygon_obj(rulings) -> bytes:
+    """OBJ of the polygon models of :func:`curvedfold.rgbd.ruled.estimate_rulings`, one group per
+    surface (None where a surface has none); faces with fewer than 3 points are left out."""
+    obj = ["# curvedfold rgbd polygon model: faces between estimated rulings, least-squares planes (mm,"
+           " colour camera frame)"]
+    v = 0
+    for k, r in enumerate(rulings):
+        if r is None:
+            continue
+        obj.append(f"g surface_{k}")
+        for _, xyz, n in r.faces:
+            if n < 3:
+                continue
+            obj += [f"v {x:.4f} {y:.4f} {z:.4f}" for x, y, z in xyz]
+            obj.append("f " + " ".join(str(v + i + 1) for i in range(len(xyz))))
+            v += len(xyz)
+    return ("\n".join(obj) + "\n").encode()

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Camera", "Rig", "look_at", "rotation_from_vector"]
+__all__ = ["Camera", "Rig", "look_at", "rotation_from_vector", "rotation_vector"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,6 +133,16 @@ def rotation_from_vector(v) -> np.ndarray:
     k = v / angle
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+
+
+def rotation_vector(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (radians) of a rotation matrix: the inverse of :func:`rotation_from_vector`
+    (for angles below pi)."""
+    angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))
+    if angle < 1e-12:
+        return np.zeros(3)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return w * angle / (2 * np.sin(angle))
 
 
 def look_at(eye, target, up) -> tuple[np.ndarray, np.ndarray]:

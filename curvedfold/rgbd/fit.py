@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError
-from .camera import rotation_from_vector
+from .camera import rotation_from_vector, rotation_vector
 from .locate import on_mesh
 
 __all__ = ["FitResult", "fit_model", "free_fields", "kabsch"]
@@ -58,14 +58,6 @@ def kabsch(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     d = np.sign(np.linalg.det(vt.T @ u.T))
     R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
     return R, cb - R @ ca
-
-
-def _rotation_vector(R: np.ndarray) -> np.ndarray:
-    angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))
-    if angle < 1e-12:
-        return np.zeros(3)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return w * angle / (2 * np.sin(angle))
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +94,11 @@ def _build(model, crease, fields, values):
     return model.replace(creases=(new,))
 
 
+def _split(values, sizes, rulings):
+    """The packed control values as one array per field (and alpha_mid last for "rulings")."""
+    return np.split(values, np.cumsum(sizes) if rulings else np.cumsum(sizes)[:-1])
+
+
 def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
     """The design, or the design folded more or less (alpha shifted), whichever
     posed by Kabsch onto the dots lies nearest to them: a fit from far off can settle in a
@@ -116,8 +113,7 @@ def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
         else:
             values[angle] += shift
         try:
-            parts = np.split(values, np.cumsum(sizes) if rulings else np.cumsum(sizes)[:-1])
-            mesh = _build(model, crease, fields, parts).mesh()
+            mesh = _build(model, crease, fields, _split(values, sizes, rulings)).mesh()
         except (GeometryError, ValueError):
             continue
         x, w, _ = on_mesh(mesh, dot_uv)
@@ -127,7 +123,7 @@ def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
         R, t = kabsch(x[seen], dot_xyz[seen])
         cost = np.mean(np.minimum(np.linalg.norm(x[seen] @ R.T + t - dot_xyz[seen], axis=1), 20.0) ** 2)
         if best is None or cost < best[0]:
-            best = (cost, np.concatenate([values, _rotation_vector(R), t]))
+            best = (cost, np.concatenate([values, rotation_vector(R), t]))
     if best is None:
         raise GeometryError("the design cannot be built for a fit", field="crease")
     return best[1]
@@ -178,8 +174,7 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
     bad = np.full(len(dot_uv) * 3 + len(cloud_uv) + n_smooth, 50.0)
 
     def unpack(p):
-        values = np.split(p[:n_ctrl], np.cumsum(sizes)[:-1] if not rulings else np.cumsum(sizes))
-        return values, rotation_from_vector(p[n_ctrl:n_ctrl + 3]), p[n_ctrl + 3:]
+        return _split(p[:n_ctrl], sizes, rulings), rotation_from_vector(p[n_ctrl:n_ctrl + 3]), p[n_ctrl + 3:]
 
     def residuals(p):
         nonlocal evaluations

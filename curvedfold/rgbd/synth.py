@@ -147,12 +147,11 @@ def dot_truth(mesh, pattern: DotPattern, rig: Rig, pose, *, max_incidence_deg: f
     """
     R, t = pose
     pos = pattern.positions.reshape(-1, 2)
-    x, which, _ = on_mesh(mesh, pos)
-    on_sheet = which >= 0
     angles = np.linspace(0, 2 * np.pi, 8, endpoint=False)
     rim = pos[:, None] + pattern.radius * np.stack([np.cos(angles), np.sin(angles)], -1)
-    probes = np.concatenate([pos[:, None], rim], axis=1)           # (D, 9, 2)
+    probes = np.concatenate([pos[:, None], rim], axis=1)           # (D, 9, 2): centre, rim
     xp, wp, normal = on_mesh(mesh, probes.reshape(-1, 2))
+    x, on_sheet = xp.reshape(-1, 9, 3)[:, 0], wp.reshape(-1, 9)[:, 0] >= 0
     ok = wp >= 0
     xc = np.where(ok[:, None], xp, 0.0) @ R.T + t
     front = ok & (xc[:, 2] > 1e-6)
