@@ -64,6 +64,55 @@ class Mesh:
             if isinstance(a, np.ndarray):
                 a.setflags(write=False)
 
+    def without_short_outline_edges(self, tol: float) -> Mesh:
+        """This mesh with the two ends of every outline edge shorter than ``tol`` (mm, in 2D)
+        made one vertex: a corner of the paper's polygon that a ruling end almost meets
+        (the corner goes), or ruling ends that bunch on the outline (a quad between them
+        becomes a triangle). The pattern and the folded state move by less than ``tol``
+        (the mesh is isometric). Readers that rebuild faces from edges and angles (the
+        FOLD library) cannot order edges a fraction of a micrometre long."""
+        e = self.edges
+        n_v = len(self.vertices_2d)
+        outline = self.edge_kind == "outline"
+        length = np.linalg.norm(self.vertices_2d[e[:, 0]] - self.vertices_2d[e[:, 1]], axis=1)
+        short = np.flatnonzero(outline & (length < tol))
+        if not len(short):
+            return self
+        corner = np.bincount(e.ravel(), minlength=n_v) == np.bincount(e[outline].ravel(), minlength=n_v)
+        target = np.arange(n_v)
+        touched = np.zeros(n_v, dtype=bool)
+        for k in short[np.argsort(length[short])]:
+            a, b = e[k]
+            if touched[a] or touched[b]:
+                continue
+            gone, kept = (a, b) if corner[a] and not corner[b] else (b, a)
+            target[gone] = kept
+            touched[a] = touched[b] = True
+        keep = target == np.arange(n_v)
+        remap = (np.cumsum(keep) - 1)[target]
+        rings, sizes = [], []
+        for ring in self.faces:
+            r = remap[ring]
+            r = r[r != np.roll(r, 1)]
+            rings.append(r)
+            sizes.append(len(r))
+        edges = remap[e]
+        ok = edges[:, 0] != edges[:, 1]
+        _, first = np.unique(np.sort(edges, axis=1), axis=0, return_index=True)
+        unique = np.zeros(len(e), dtype=bool)
+        unique[first] = True
+        keep_edge = ok & unique
+        from dataclasses import replace
+
+        return replace(
+            self, vertices_2d=self.vertices_2d[keep], vertices_3d=self.vertices_3d[keep],
+            face_indices=np.concatenate(rings).astype(np.int64),
+            face_offsets=np.r_[0, np.cumsum(sizes)].astype(np.int64),
+            face_plane=remap[self.face_plane], edges=edges[keep_edge],
+            edge_assignment=self.edge_assignment[keep_edge], edge_kind=self.edge_kind[keep_edge],
+            edge_crease=self.edge_crease[keep_edge], edge_fold_angle=self.edge_fold_angle[keep_edge],
+            vertex_interior=self.vertex_interior[keep])
+
     @property
     def n_faces(self) -> int:
         return len(self.face_offsets) - 1

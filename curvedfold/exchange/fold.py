@@ -22,8 +22,17 @@ def _round(a, nd=12):
     return [[round(float(x), nd) for x in row] for row in a]
 
 
+#: outline edges shorter than this (mm) are joined in FOLD files (see
+#: :meth:`curvedfold.mesh.Mesh.without_short_outline_edges`)
+SHORT_EDGE_MM = 1e-2
+
+
+def _mesh(model):
+    return finite_mesh(model).without_short_outline_edges(SHORT_EDGE_MM)
+
+
 def document(model) -> dict:
-    mesh = finite_mesh(model)
+    mesh = _mesh(model)
     return {
         "file_spec": 1.2,
         "file_creator": f"curvedfold {__version__}",
@@ -60,10 +69,10 @@ def motion_document(motion) -> dict:
     key frame carries its own topology and its 2D coordinates under
     ``curvedfold:vertices_coords_2d``.
     """
-    meshes = [finite_mesh(m) for m in motion.meshes]
+    meshes = [_mesh(m) for m in motion.meshes]
     doc = document(motion.model)
     doc["file_classes"] = ["singleModel", "animation"]
-    key = motion.model.mesh()
+    key = _mesh(motion.model)
     frames = []
     for f, (mesh, t) in enumerate(zip(meshes, motion.t)):
         frame = {
