@@ -183,6 +183,38 @@ def rgbd_case():
     return capture(model, pattern, rig), rig, model, pattern
 
 
+def rotational_case(quick: bool = False):
+    """The bundled sphere-n6 with keyframes found once (for the motion row), and the
+    design without them with its folded state (for the one-keyframe row); with ``quick``
+    (a smoke run) 6 frames at 50 samples."""
+    from dataclasses import replace
+    from importlib import resources
+
+    from curvedfold.rotational import folded_state, optimise_keyframes
+
+    design = cf.read_spec(resources.files("curvedfold") / "examples" / "sphere-n6.toml").design
+    if quick:
+        design = replace(design, frames=6, samples=50)
+    keyed, _ = optimise_keyframes(design)
+    folded, _ = folded_state(design)
+    return keyed, design.with_keyframe(0, folded)
+
+
+def rotational_motion(design):
+    from curvedfold.rotational import RotationalMotion
+
+    motion = RotationalMotion(design)
+    return motion.meshes, motion.reports()
+
+
+def rotational_keyframe(design):
+    """Optimise the worst interpolated frame of a design with keyframe 0 only, as
+    optimise_keyframes does for each keyframe it adds."""
+    from curvedfold.rotational import optimise_keyframes
+
+    return optimise_keyframes(design, max_keyframes=2)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
@@ -218,6 +250,12 @@ def main(argv=None) -> int:
     opt_spec, evaluations = optimisation_case()
     rows.append((f"optimisation of bundled added-optimize ({evaluations} evaluations, local search)",
                  median_ms(lambda: optimisation_run(opt_spec), max(1, rep // 10)), float("nan")))
+    keyed, folded = rotational_case(args.quick)
+    rows.append((f"rotational sphere-n6: whole {keyed.frames + 1}-frame motion at {keyed.samples} samples"
+                 " (meshes + reports)", median_ms(lambda: rotational_motion(keyed), max(3, rep // 10)),
+                 float("nan")))
+    rows.append(("rotational sphere-n6: automatic optimisation of one keyframe",
+                 median_ms(lambda: rotational_keyframe(folded), max(1, rep // 10)), float("nan")))
     cap, rig, model, pattern = rgbd_case()
     if cap is not None:
         from curvedfold.rgbd import detect, fit_model, reconstruct

@@ -23,6 +23,7 @@ _COMMANDS = {
     "sweep": ("sweep", "Parameter grid over spec fields, with a summary and a plot."),
     "pattern": ("pattern", "The crease pattern with a colour dot pattern, printable (SVG, PNG)."),
     "rgbd": ("rgbd", "RGBD captures of a printed sheet: synth, calibrate, reconstruct, fit."),
+    "rotational": ("rotational", "Origami spheres: keyframes optimised for small gaps, motion, exports."),
 }
 
 

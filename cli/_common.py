@@ -95,8 +95,12 @@ def load_spec_file(path: Path, method: str | None = None):
 
     from curvedfold.spec import read_spec
 
+    from curvedfold.spec import RotationalSpec
+
     with library_errors(), optimisation_progress(path):
         spec = read_spec(path)
+    if isinstance(spec, RotationalSpec):
+        raise BadInput(f"{path}: rotational: a rotational design; build it with `curvedfold rotational`")
     return spec if method is None else replace(spec, method=method)
 
 

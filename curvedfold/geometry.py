@@ -27,6 +27,7 @@ discretisation error of the ruling model itself (O(h^3) per face).
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -34,6 +35,7 @@ from scipy.interpolate import CubicSpline
 
 __all__ = [
     "cross",
+    "rotation_from_vector",
     "spline_weights",
     "spline_weights_at",
     "gauss_nodes",
@@ -201,3 +203,14 @@ def integrate_frenet(
     chords = (hh / 2.0 * (tangent[..., :-1, :] + tangent[..., 1:, :])
               + hh**2 / 12.0 * (slope[..., :-1, :] - slope[..., 1:, :]))
     return frames, chords
+
+
+def rotation_from_vector(v) -> np.ndarray:
+    """Rotation matrix of a rotation vector (radians), Rodrigues' formula."""
+    v = np.asarray(v, dtype=float)
+    angle = float(np.linalg.norm(v))
+    if angle < 1e-15:
+        return np.eye(3)
+    k = v / angle
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K

@@ -26,7 +26,8 @@ from .developability import Tolerance
 from .errors import GeometryError, SpecError
 from .paper import Paper
 
-__all__ = ["Spec", "load_spec", "read_spec", "read_spec_data", "spec_from_dict", "SPEC_VERSION"]
+__all__ = ["Spec", "RotationalSpec", "load_spec", "read_spec", "read_spec_data", "spec_from_dict",
+           "SPEC_VERSION"]
 
 SPEC_VERSION = 1
 
@@ -325,7 +326,88 @@ def spec_from_dict(data: Any, *, source: str = "<spec>") -> Spec:
         raise SpecError(err.message, source=source, path=err.path) from None
 
 
-def _spec(data: Any, source: str) -> Spec:
+_ROTATIONAL = {
+    "segments": lambda p, v: _integer(p, v, minimum=3),
+    "radius": _positive,
+    "inner_radius": _positive,
+    "boundary_k2d": _number,
+    "samples": lambda p, v: _integer(p, v, minimum=20),
+    "frames": lambda p, v: _integer(p, v, minimum=2),
+    "gap_bound_mm": _positive,
+    "k2d": _numbers,
+    "keyframe": None,
+}
+_KEYFRAME = {
+    "frame": lambda p, v: _integer(p, v, minimum=0),
+    "alpha_deg": _numbers,
+    "tau": _numbers,
+    "pose": lambda p, v: _numbers(p, v, min_len=4),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class RotationalSpec:
+    """A parsed rotational design (a ``[rotational]`` table): see
+    :mod:`curvedfold.rotational` and ``curvedfold rotational``."""
+
+    name: str
+    design: object
+    source: str = "<spec>"
+
+    def model(self):
+        raise SpecError("a rotational design: use `curvedfold rotational` (or"
+                        " curvedfold.rotational in Python)", source=self.source, path="rotational")
+
+
+def _rotational_spec(data: Any, source: str) -> RotationalSpec:
+    from .rotational import RotationalDesign, State
+
+    _table("", data, {"version": None, "name": _string, "rotational": None}, required=("version", "rotational"))
+    version = data["version"]
+    if version != SPEC_VERSION or isinstance(version, bool):
+        raise _Invalid("version", f"expected {SPEC_VERSION}, got {_describe(version)}")
+    name = data.get("name") or (Path(source).name.split(".")[0] if source != "<spec>" else "sphere")
+    if "name" in data:
+        name = _string("name", data["name"])
+    f = _table("rotational", data["rotational"], _ROTATIONAL, required=("segments", "k2d"))
+    frames = f.get("frames", 20)
+    raw_keys = data["rotational"].get("keyframe", [])
+    if not isinstance(raw_keys, list):
+        raise _Invalid("rotational.keyframe", f"expected a list of keyframe tables, got {_describe(raw_keys)}")
+    keys = []
+    control = None
+    for i, raw in enumerate(raw_keys):
+        path = f"rotational.keyframe[{i}]"
+        k = _table(path, raw, _KEYFRAME, required=("frame", "alpha_deg", "tau", "pose"))
+        if not 0 <= k["frame"] < frames:
+            raise _Invalid(f"{path}.frame", f"expected a frame in 0..{frames - 1} (frame {frames} is"
+                           f" the flat state), got {k['frame']}")
+        if len(k["pose"]) != 4:
+            raise _Invalid(f"{path}.pose", f"expected 4 numbers (rotation vector rx, ry about a"
+                           f" horizontal axis; x and y offset), got {len(k['pose'])}")
+        if len(k["alpha_deg"]) != len(k["tau"]) or (control is not None and len(k["tau"]) != control):
+            raise _Invalid(f"{path}.tau", "expected as many alpha_deg and tau values as every other"
+                           f" keyframe, got {len(k['alpha_deg'])} and {len(k['tau'])}")
+        control = len(k["tau"])
+        keys.append((k["frame"], State(np.radians(k["alpha_deg"]), k["tau"], k["pose"])))
+    if len({fr for fr, _ in keys}) != len(keys):
+        raise _Invalid("rotational.keyframe", "expected each frame at most once")
+    try:
+        design = RotationalDesign(
+            n=f["segments"], k2d=f["k2d"], radius=f.get("radius", 300.0),
+            inner_radius=f.get("inner_radius", 8.0), boundary_k2d=f.get("boundary_k2d", 0.0),
+            samples=f.get("samples", 100), frames=frames, keyframes=tuple(sorted(keys)),
+            name=name, gap_bound=f.get("gap_bound_mm", 2.5), control_count=control or 4)
+    except GeometryError as err:
+        field_name = {"segments": "segments", "boundary_k2d": "boundary_k2d",
+                      "inner_radius": "inner_radius", "frames": "frames"}.get(err.field, err.field)
+        raise _Invalid(f"rotational.{field_name}" if field_name else "rotational", err.detail) from err
+    return RotationalSpec(name=name, design=design, source=source)
+
+
+def _spec(data: Any, source: str):
+    if isinstance(data, dict) and "rotational" in data:
+        return _rotational_spec(data, source)
     top = _table("", data, _TOP, required=("version", "paper", "crease"))
     version = data["version"]
     if version != SPEC_VERSION or isinstance(version, bool):

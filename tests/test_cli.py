@@ -38,7 +38,8 @@ def test_example_list_and_no_overwrite(runner, spec):
     listed = runner.invoke(main, ["example", "--list"])
     assert set(listed.output.split()) == {"one-crease", "one-crease-3d", "one-crease-curves",
                                           "one-crease-rulings", "s-crease", "three-creases",
-                                          "added-optimize"}
+                                          "added-optimize", "sphere-n6", "sphere-n6-k1", "sphere-n5",
+                                          "sphere-n8", "sphere-n6-skew"}
     again = runner.invoke(main, ["example", "one-crease", "-o", str(spec.parent)])
     assert again.exit_code == 2 and "--overwrite" in again.output
     assert runner.invoke(main, ["example", "one-crease", "-o", str(spec.parent), "--overwrite"]).exit_code == 0

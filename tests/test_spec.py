@@ -10,7 +10,8 @@ import pytest
 import curvedfold as cf
 
 EXAMPLES = sorted(p.name for p in (resources.files("curvedfold") / "examples").iterdir()
-                  if p.name.endswith(".toml"))
+                  if p.name.endswith(".toml") and not p.name.startswith("sphere-"))
+#: the rotational designs are read in tests/test_rotational.py
 
 
 def example_dict(name="one-crease.toml"):

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..geometry import rotation_from_vector
+
 __all__ = ["Camera", "Rig", "look_at", "rotation_from_vector", "rotation_vector"]
 
 
@@ -122,17 +124,6 @@ class Rig:
     def to_dict(self) -> dict:
         return {"colour": self.colour.to_dict(), "depth": self.depth.to_dict(),
                 "depth_to_colour": {"rotation": self.R.tolist(), "translation_mm": self.t.tolist()}}
-
-
-def rotation_from_vector(v) -> np.ndarray:
-    """Rotation matrix of a rotation vector (radians), Rodrigues' formula."""
-    v = np.asarray(v, dtype=float)
-    angle = float(np.linalg.norm(v))
-    if angle < 1e-15:
-        return np.eye(3)
-    k = v / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:

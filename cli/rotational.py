@@ -1,0 +1,118 @@
+"""curvedfold rotational SPEC -o DIR: a rotationally symmetric design (thesis chapter 9)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ._common import (
+    BadInput,
+    check_targets,
+    library_errors,
+    overwrite_option,
+    say,
+    spec_argument,
+)
+
+#: outputs, by suffix
+OUTPUTS = (".svg", ".fold", ".glb", ".motion.glb", ".motion.fold", ".gap.json", ".gap.svg",
+           ".keyframes.toml")
+
+
+def keyframes_toml(design) -> str:
+    """The design's spec with its keyframes (``[[rotational.keyframe]]``), to build again."""
+    import numpy as np
+
+    lines = ["version = 1", f'name = "{design.name}"', "", "[rotational]",
+             f"segments = {design.n}", f"radius = {design.radius!r}",
+             f"inner_radius = {design.inner_radius!r}", f"boundary_k2d = {design.boundary_k2d!r}",
+             f"samples = {design.samples}", f"frames = {design.frames}",
+             f"gap_bound_mm = {design.gap_bound!r}",
+             "k2d = [" + ", ".join(f"{v:.6g}" for v in design.k2d) + "]"]
+    for frame, s in design.keyframes:
+        lines += ["", "[[rotational.keyframe]]", f"frame = {frame}",
+                  "alpha_deg = [" + ", ".join(f"{v:.10g}" for v in np.degrees(s.alpha)) + "]",
+                  "tau = [" + ", ".join(f"{v:.10g}" for v in s.tau) + "]",
+                  "pose = [" + ", ".join(f"{v:.10g}" for v in s.pose) + "]"]
+    return "\n".join(lines) + "\n"
+
+
+@click.command("rotational")
+@spec_argument
+@click.option("-o", "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder.")
+@click.option("--bound", "bound", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Mean gap every frame must stay under, mm [spec's gap_bound_mm or 2.5].")
+@click.option("--no-optimise", is_flag=True, help="Use the spec's keyframes as they are.")
+@click.option("--collisions", is_flag=True,
+              help="Also count faces of the whole model passing through each other (slow).")
+@overwrite_option
+def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
+    """Build the rotational design SPEC: unless it has them (or --no-optimise), compute the
+    folded state and add keyframes until every frame's mean gap between segments is under
+    the bound; write DIR/NAME.svg and .fold (the whole crease pattern and the folded
+    state), .glb, .motion.glb and .motion.fold (frames 0 folded .. F flat), .gap.json and
+    .gap.svg (per frame: gap and the segment's developability) and .keyframes.toml (the
+    spec with the keyframes found). Exit 0 when every frame is under the bound and
+    developable (no ruling crossings, no boundary crease folded through 180 degrees, and
+    with --collisions no faces passing through each other deeper than 0.1 mm), 1 when one
+    is not, 2 on bad input."""
+    from dataclasses import replace
+
+    from curvedfold.exchange import format_for, to_bytes, write_atomic
+    from curvedfold.exchange.svg import plot
+    from curvedfold.rotational import RotationalMotion, optimise_keyframes
+    from curvedfold.spec import RotationalSpec, read_spec
+
+    with library_errors():
+        parsed = read_spec(spec)
+    if not isinstance(parsed, RotationalSpec):
+        raise BadInput(f"{spec}: not a rotational design (expected a [rotational] table)")
+    design = parsed.design
+    if bound is not None:
+        design = replace(design, gap_bound=bound)
+    name = design.name
+    targets = [out_dir / f"{name}{suffix}" for suffix in OUTPUTS]
+    check_targets(targets, overwrite)
+    with library_errors():
+        if not no_optimise:
+            def progress(frame, info):
+                why = ", its segments passed through each other" if info.get("collided") else ""
+                say(f"{name}: keyframe {frame}: mean gap {info['before']:.3g} -> {info['after']:.3g} mm"
+                    f" ({info['evaluations']} evaluations{why})")
+
+            say(f"{name}: computing the folded state (frame 0), then keyframes until every frame's"
+                f" mean gap is under {0.6 * design.gap_bound:.3g} mm")
+            design, _ = optimise_keyframes(design, progress=progress)
+        motion = RotationalMotion(design)
+        summary = motion.summary(collisions=collisions)
+        rows = summary["frame_reports"]
+        gap_svg = plot([("mean gap", [r["frame"] for r in rows], [r["gap_mean"] for r in rows]),
+                        ("largest gap", [r["frame"] for r in rows], [r["gap_max"] for r in rows])],
+                       xlabel="frame (0 folded, F flat)", ylabel="gap between segments [mm]",
+                       title=f"{name}: gap per frame (9.2.2)")
+        blobs = {
+            ".svg": to_bytes(motion.model, format_for("x.svg")),
+            ".fold": to_bytes(motion.model, format_for("x.fold")),
+            ".glb": to_bytes(motion.model, format_for("x.glb")),
+            ".motion.glb": to_bytes(motion, format_for("x.glb")),
+            ".motion.fold": to_bytes(motion, format_for("x.fold")),
+            ".gap.json": (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode(),
+            ".gap.svg": gap_svg,
+            ".keyframes.toml": keyframes_toml(design).encode(),
+        }
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for t, suffix in zip(targets, OUTPUTS):
+        write_atomic(t, blobs[suffix])
+    click.echo(f"{name}: {design.n} segments, {motion.n_frames} frames, keyframes {summary['keyframes']}")
+    click.echo(f"{'frame':>5}  {'gap mean [mm]':>13}  {'gap max [mm]':>12}  {'angle-sum max [rad]':>19}"
+               f"  {'flatness max [mm]':>17}  ok")
+    for r in rows:
+        click.echo(f"{r['frame']:>5}  {r['gap_mean']:>13.3f}  {r['gap_max']:>12.3f}  {r['angle_sum_max']:>19.3e}"
+                   f"  {r['flatness_max']:>17.3e}  {'ok' if r['ok'] else 'FAIL'}")
+    worst = max(r["gap_mean"] for r in rows)
+    click.echo(f"worst mean gap {worst:.3f} mm (bound {design.gap_bound:g} mm); {'ok' if summary['ok'] else 'FAIL'}")
+    say("wrote " + ", ".join(str(t) for t in targets))
+    raise SystemExit(0 if summary["ok"] else 1)
