@@ -195,10 +195,14 @@ class RotationalDesign:
                                 f" and {self.radius!r}", field="inner_radius")
         if self.frames < 2:
             raise GeometryError(f"expected at least 2 frames, got {self.frames}", field="frames")
-        for f, _ in self.keyframes:
+        for f, state in self.keyframes:
             if not 0 <= f < self.frames:
                 raise GeometryError(f"expected keyframe frames in 0..{self.frames - 1} (frame"
                                     f" {self.frames} is the flat state), got {f}", field="keyframe")
+            if state.alpha.shape != (self.control_count,):
+                raise GeometryError(f"expected {self.control_count} alpha and tau control values in"
+                                    f" keyframe {f} (control_count), got {len(state.alpha)}",
+                                    field="keyframe")
         object.__setattr__(self, "k2d", np.array(self.k2d, dtype=float))
         if self.k2d.ndim != 1 or len(self.k2d) < 2 or not np.all(np.isfinite(self.k2d)):
             raise GeometryError(f"expected at least 2 finite k2d control values, got {self.k2d.tolist()}",

@@ -270,7 +270,10 @@ def test_bad_rotational_specs_name_the_field(rot, path, words):
 
 
 @pytest.mark.parametrize("kw, field", [({"n": 2}, "segments"), ({"boundary_k2d": -0.02}, "boundary_k2d"),
-                                       ({"keyframes": ((21, None),)}, "keyframe")])
+                                       ({"keyframes": ((21, None),)}, "keyframe"),
+                                       ({"keyframes": ((3, State([0.1] * 3, [0.0] * 3, [0.0] * 4)),)},
+                                        "keyframe"),
+                                       ({"k2d": [0.001]}, "k2d")])
 def test_bad_designs_in_python_name_the_field(kw, field):
     base = {"n": 6, "k2d": [0.001, 0.001]}
     with pytest.raises(GeometryError) as err:
@@ -333,6 +336,13 @@ def test_cli_writes_every_output_and_they_read_back(tmp_path):
     redo = json.loads((tmp_path / "again" / "small.gap.json").read_text())
     assert [r["gap_mean"] for r in redo["frame_reports"]] == pytest.approx(
         [r["gap_mean"] for r in summary["frame_reports"]], abs=1e-6)
+
+
+def test_rotational_command_refuses_a_core_spec(tmp_path):
+    assert run_cli("example", "one-crease", "-o", ".", cwd=tmp_path).returncode == 0
+    out = run_cli("rotational", "one-crease.toml", "-o", "out", cwd=tmp_path)
+    lines = [l for l in out.stderr.splitlines() if l.strip()]
+    assert out.returncode == 2 and len(lines) == 1 and "not a rotational design" in lines[0], out.stderr
 
 
 def test_core_commands_refuse_a_rotational_spec(tmp_path):
