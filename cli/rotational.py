@@ -25,18 +25,14 @@ def keyframes_toml(design) -> str:
     """The design's spec with its keyframes (``[[rotational.keyframe]]``), to build again."""
     import numpy as np
 
-    lines = ["version = 1", f'name = "{design.name}"', "", "[rotational]",
-             f"segments = {design.n}", f"radius = {design.radius!r}",
-             f"inner_radius = {design.inner_radius!r}", f"boundary_k2d = {design.boundary_k2d!r}",
-             f"samples = {design.samples}", f"frames = {design.frames}",
-             f"gap_bound_mm = {design.gap_bound!r}",
-             "k2d = [" + ", ".join(f"{v:.6g}" for v in design.k2d) + "]"]
-    for frame, s in design.keyframes:
-        lines += ["", "[[rotational.keyframe]]", f"frame = {frame}",
-                  "alpha_deg = [" + ", ".join(f"{v:.10g}" for v in np.degrees(s.alpha)) + "]",
-                  "tau = [" + ", ".join(f"{v:.10g}" for v in s.tau) + "]",
-                  "pose = [" + ", ".join(f"{v:.10g}" for v in s.pose) + "]"]
-    return "\n".join(lines) + "\n"
+    from curvedfold.exchange._common import dumps_toml
+
+    table = {"segments": design.n, "radius": design.radius, "inner_radius": design.inner_radius,
+             "boundary_k2d": design.boundary_k2d, "samples": design.samples, "frames": design.frames,
+             "gap_bound_mm": design.gap_bound, "k2d": design.k2d,
+             "keyframe": [{"frame": frame, "alpha_deg": np.degrees(s.alpha), "tau": s.tau, "pose": s.pose}
+                          for frame, s in design.keyframes]}
+    return dumps_toml({"version": 1, "name": design.name, "rotational": table})
 
 
 @click.command("rotational")

@@ -1,10 +1,13 @@
-"""Helpers shared by the exporters."""
+"""Helpers shared by the exporters and the file readers."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 
-from ..errors import ExportError
+from ..errors import ExportError, SpecError
 
 
 def is_motion(obj) -> bool:
@@ -27,5 +30,53 @@ def normalised_uv(mesh, paper) -> np.ndarray:
     return (mesh.vertices_2d - [xmin, ymin]) / [xmax - xmin, ymax - ymin]
 
 
+def read_bytes(path: str | Path, what: str = "file") -> bytes:
+    """The bytes of an input file; a :class:`SpecError` naming the file (and ``what`` it
+    is) when it cannot be read."""
+    try:
+        return Path(path).read_bytes()
+    except OSError as err:
+        raise SpecError(f"cannot read the {what} ({err.strerror or err})", source=str(path)) from None
+
+
 def model_name(model) -> str:
     return getattr(model, "name", "model")
+
+
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+
+
+def _key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
+
+
+def dumps_toml(data: dict, prefix: str = "") -> str:
+    """TOML text of a mapping of scalars, arrays, tables and arrays of tables."""
+    lines, tables = [], []
+    for k, v in data.items():
+        if isinstance(v, dict):
+            tables.append((k, v, False))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            tables.append((k, v, True))
+        else:
+            lines.append(f"{_key(k)} = {_value(v)}")
+    out = "\n".join(lines) + ("\n" if lines else "")
+    for k, v, array in tables:
+        name = f"{prefix}{_key(k)}"
+        for item in (v if array else [v]):
+            out += f"\n[[{name}]]\n" if array else f"\n[{name}]\n"
+            out += dumps_toml(item, prefix=name + ".")
+    return out

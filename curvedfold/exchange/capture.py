@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import SpecError
 from . import write_atomic
+from ._common import dumps_toml, read_bytes
 
 __all__ = ["dumps_toml", "polygon_obj", "read_capture", "read_image", "read_rig", "rig_toml", "write_image",
            "write_ply"]
@@ -74,10 +75,7 @@ def read_image(path: str | Path, *, kind: str, shape: tuple[int, int] | None = N
 
     path = Path(path)
     source = str(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as err:
-        raise SpecError(f"cannot read the image ({err.strerror or err})", source=source) from None
+    raw = read_bytes(path, "image")
     flags = {"rgb": cv2.IMREAD_COLOR, "depth": cv2.IMREAD_UNCHANGED, "grey": cv2.IMREAD_GRAYSCALE}[kind]
     image = cv2.imdecode(np.frombuffer(raw, dtype=np.uint8), flags)
     if image is None:
@@ -154,10 +152,9 @@ def read_rig(path: str | Path):
     from ..rgbd.camera import Rig
 
     source = str(path)
+    raw = read_bytes(path)
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as err:
-        raise SpecError(f"cannot read the file ({err.strerror or err})", source=source) from None
+        data = tomllib.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
         raise SpecError(f"invalid TOML: {err}", source=source) from None
     for name in ("colour", "depth", "depth_to_colour"):
@@ -186,46 +183,7 @@ def rig_toml(rig, *, comment: str = "") -> str:
     return head + dumps_toml(rig.to_dict())
 
 
-# -- TOML and PLY ------------------------------------------------------------------------------
-def _value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{ " + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + " }"
-    raise TypeError(f"cannot write {type(v).__name__} as TOML")
-
-
-def _key(k: str) -> str:
-    return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
-
-
-def dumps_toml(data: dict, prefix: str = "") -> str:
-    """TOML text of a mapping of scalars, arrays, tables and arrays of tables."""
-    lines, tables = [], []
-    for k, v in data.items():
-        if isinstance(v, dict):
-            tables.append((k, v, False))
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-            tables.append((k, v, True))
-        else:
-            lines.append(f"{_key(k)} = {_value(v)}")
-    out = "\n".join(lines) + ("\n" if lines else "")
-    for k, v, array in tables:
-        name = f"{prefix}{_key(k)}"
-        for item in (v if array else [v]):
-            out += f"\n[[{name}]]\n" if array else f"\n[{name}]\n"
-            out += dumps_toml(item, prefix=name + ".")
-    return out
-
-
+# -- PLY ------------------------------------------------------------------------------------------
 def write_ply(path: str | Path, points: np.ndarray, rgb: np.ndarray | None = None) -> Path:
     """An ASCII PLY point cloud (mm), with colours where given (NaN colours written grey)."""
     pts = np.asarray(points, dtype=float)
