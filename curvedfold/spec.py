@@ -24,6 +24,7 @@ import numpy as np
 from .crease import Crease
 from .developability import Tolerance
 from .errors import GeometryError, SpecError
+from .exchange._common import read_bytes
 from .paper import Paper
 
 __all__ = ["Spec", "RotationalSpec", "load_spec", "read_spec", "read_spec_data", "spec_from_dict",
@@ -515,10 +516,7 @@ def read_spec_data(path: str | Path) -> tuple[Any, str]:
     """The parsed but unchecked contents of a spec file, and its name for messages."""
     path = Path(path)
     source = str(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as err:
-        raise SpecError(f"cannot read the file ({err.strerror or err})", source=source) from None
+    raw = read_bytes(path)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
