@@ -100,7 +100,6 @@ __all__ = [
     "check_state",
     "folded_state",
     "frame_checks",
-    "frame_gaps",
     "gap_between",
     "keep_rulings",
     "optimise_keyframes",
@@ -432,7 +431,7 @@ class RotationalDesign:
         return replace(self, keyframes=tuple(sorted(keys.items())))
 
     # -- the whole model -----------------------------------------------------------------
-    def whole_mesh(self, state: State, *, samples: int | None = None):
+    def whole_mesh(self, state: State, *, samples: int | None = None, segment_mesh=None):
         """All n segments as one Mesh (vertices of neighbouring segments on a boundary
         crease are separate: between them is the gap). A segment's crease with alpha >= 0 is
         a mountain seen from the front (DESIGN.md); the whole model is its mirror image
@@ -440,10 +439,10 @@ class RotationalDesign:
         boundary creases, which fold the other way, mountains, as in the origami sphere.
         A boundary edge's fold angle is measured between its face and the neighbouring
         segment's face at the same place of the pattern (a flat boundary is a mountain
-        of 0 degrees)."""
+        of 0 degrees). ``segment_mesh``: segment 0's mesh in ``state`` when it is at hand."""
         from .mesh import Mesh
 
-        seg = self.segment(state, samples).mesh()
+        seg = segment_mesh if segment_mesh is not None else self.segment(state, samples).mesh()
         n_v = len(seg.vertices_2d)
         ri, li = self.boundary_vertices(seg)
         angle = self._boundary_angles(seg, state, ri, li)
@@ -480,15 +479,16 @@ class RotationalDesign:
             edge_crease=np.concatenate([np.where(seg.edge_crease >= 0, i, -1) for i in range(self.n)]),
             edge_fold_angle=np.tile(fold, self.n), vertex_interior=np.tile(interior, self.n))
 
-    def collisions(self, state: State, *, depth: float | None = None) -> int:
-        """Face pairs of the whole model in ``state`` that pass through each other deeper
-        than ``depth`` (mm, ``COLLISION_DEPTH_MM`` by default); 0 for the flat state (the
-        collision test cannot separate coplanar faces; the segments tile the disc)."""
+    def collisions(self, state: State, *, depth: float | None = None, mesh=None) -> int:
+        """Face pairs of the whole model in ``state`` (its ``mesh`` when it is at hand) that
+        pass through each other deeper than ``depth`` (mm, ``COLLISION_DEPTH_MM`` by
+        default); 0 for the flat state (the collision test cannot separate coplanar faces;
+        the segments tile the disc)."""
         if not np.any(state.alpha):
             return 0
         from .collision import self_intersections
 
-        return len(self_intersections(self.whole_mesh(state),
+        return len(self_intersections(mesh if mesh is not None else self.whole_mesh(state),
                                       tol=COLLISION_DEPTH_MM if depth is None else depth))
 
     def overfolded(self, mesh, state: State) -> int:
@@ -546,16 +546,17 @@ class RotationalDesign:
         return out
 
 
-def check_state(design: RotationalDesign, state: State, *, samples: int | None = None):
+def check_state(design: RotationalDesign, state: State, *, samples: int | None = None, model=None):
     """``(mean gap, largest gap, inadmissible)`` of a state: the gap (mm, 9.2.2) with the
     state's own pose, and how many things make it no folded sheet: the segment's ruling
     crossings (pairs that cross inside the paper, rulings across the crease) plus the
     boundary-crease edges folded through 180 degrees (the neighbouring segments have
-    passed through each other: the boundary folds the other way from the flat start)."""
+    passed through each other: the boundary folds the other way from the flat start).
+    ``model``: the segment's FoldModel for the state's alpha and tau when it is at hand."""
     if not np.any(state.alpha):
         return 0.0, 0.0, 0
     try:
-        fm = design.segment(state, samples)
+        fm = model if model is not None else design.segment(state, samples)
         mesh = fm.mesh()
     except GeometryError:
         return math.inf, math.inf, 1 << 30
@@ -649,11 +650,12 @@ def folded_state(design: RotationalDesign, *, target: float | None = None,
             tau = cot * k2d * np.tan(alpha)
             trial = State(alpha, tau, guess.pose)
             try:
-                mesh = design.segment(trial, samples).mesh()
+                fm = design.segment(trial, samples)
+                mesh = fm.mesh()
             except GeometryError:
                 continue
             trial = replace(trial, pose=design.fit_pose(mesh, guess.pose, design.aligned_pose(mesh)))
-            mean, _, crossed = check_state(design, trial, samples=samples)
+            mean, _, crossed = check_state(design, trial, samples=samples, model=fm)
             if best is None or (crossed > 0, mean) < best[0]:
                 best = ((crossed > 0, mean), trial)
         if (best is not None and not best[0][0] and best[0][1] <= target
@@ -675,11 +677,6 @@ def frame_checks(design: RotationalDesign, states=None, *, samples: int | None =
     return [check_state(design, s, samples=samples) for s in (states or design.states())]
 
 
-def frame_gaps(design: RotationalDesign, states=None, *, samples: int | None = None) -> np.ndarray:
-    """Mean gap of every frame, mm, (F + 1,)."""
-    return np.array([c[0] for c in frame_checks(design, states, samples=samples)])
-
-
 def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple[State, dict]:
     """Frame ``frame`` optimised as a keyframe: started from its interpolated state or
     from its alpha with the torsion that keeps the rulings of the keyframe before it
@@ -692,11 +689,12 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
     best = None
     for st in starts:
         try:
-            mesh = design.segment(st, samples).mesh()
+            fm = design.segment(st, samples)
+            mesh = fm.mesh()
         except GeometryError:
             continue
         st = replace(st, pose=design.fit_pose(mesh, st.pose, design.aligned_pose(mesh)))
-        mean, _, crossed = check_state(design, st, samples=samples)
+        mean, _, crossed = check_state(design, st, samples=samples, model=fm)
         if best is None or (crossed > 0, mean) < best[0]:
             best = ((crossed > 0, mean), st)
     return optimise_state(design, best[1], samples=samples)
@@ -822,7 +820,7 @@ class RotationalFrame:
 
     @cached_property
     def _mesh(self):
-        return self.design.whole_mesh(self.state)
+        return self.design.whole_mesh(self.state, segment_mesh=self.segment.mesh())
 
     def report(self, *, tolerance=None, collisions: bool = False) -> RotationalReport:
         """The frame's report; ``collisions`` also counts the whole model's face pairs that
@@ -838,7 +836,7 @@ class RotationalFrame:
             mean = top = 0.0   # the flat frame is the pattern: the segments tile the disc
         fields = {f: getattr(base, f) for f in base.__dataclass_fields__}
         if collisions:
-            fields["collisions"] = self.design.collisions(self.state)
+            fields["collisions"] = self.design.collisions(self.state, mesh=self.mesh())
         whole = self.mesh()
         folds = np.abs(whole.edge_fold_angle[whole.edge_kind == "boundary"])
         return RotationalReport(**fields, frame=self.frame, gap_mean=mean, gap_max=top,
