@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from curvedfold.errors import CurvedFoldError, SpecError
+from curvedfold.errors import CurvedFoldError, OutputError, SpecError
 
 specs_argument = click.argument(
     "specs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
@@ -48,10 +48,12 @@ def fail_input(message: str) -> None:
 
 @contextmanager
 def library_errors():
-    """Turn library errors into one-line messages: SpecError exit 2, others exit 1."""
+    """Turn library errors into one-line messages: SpecError and OutputError (bad input, an
+    output that cannot be written where asked) exit 2, others (a design that cannot be
+    built) exit 1."""
     try:
         yield
-    except SpecError as err:
+    except (SpecError, OutputError) as err:
         raise BadInput(str(err)) from None
     except CurvedFoldError as err:
         raise click.ClickException(str(err)) from None
@@ -122,6 +124,26 @@ def optimisation_progress(path: Path):
     finally:
         OPTIMISATION_PROGRESS.reset(token)
         click.echo("\r\033[K", nl=False, err=True)
+
+
+def outputs(out_dir: Path, name: str, suffixes, *, source=None) -> list[Path]:
+    """``out_dir/NAME+suffix`` for each suffix, checked to lie in ``out_dir`` (exit 2 naming the
+    spec's ``name`` otherwise)."""
+    from curvedfold.exchange import output_path
+
+    try:
+        return [output_path(out_dir, name, s) for s in suffixes]
+    except SpecError as err:
+        raise BadInput(f"{source}: {err.path}: {err.detail}" if source else str(err)) from None
+
+
+def make_folder(folder: Path) -> Path:
+    """Create an output folder when something is about to be written into it (exit 2 when it
+    cannot be: a parent is a file, no permission)."""
+    from curvedfold.exchange import make_folder as make
+
+    with library_errors():
+        return make(folder)
 
 
 def check_targets(targets, overwrite: bool) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ._common import format_list, overwrite_option, say, specs_argument
+from ._common import format_list, library_errors, make_folder, overwrite_option, say, specs_argument
 from ._executors import executor_for, with_executor_options
 
 FORMATS = ("obj", "glb", "svg", "fold", "json")
@@ -32,7 +32,8 @@ def write_summary(rows, out_dir: Path, stem: str = "summary") -> list[Path]:
     paths = []
     for fmt in ("json", "csv"):
         path = out_dir / f"{stem}.{fmt}"
-        write_atomic(path, summary_bytes(rows, fmt))
+        with library_errors():
+            write_atomic(path, summary_bytes(rows, fmt))
         paths.append(path)
     return paths
 
@@ -78,7 +79,8 @@ def command(specs, out_dir, formats, report_only, overwrite, jobs, scheduler, da
     one fails or cannot be built, 2 when a spec is invalid.
     """
     formats = [] if report_only else formats
-    with executor_for(jobs, scheduler, dask_local) as executor:
+    make_folder(out_dir)
+    with executor_for(jobs, scheduler, dask_local) as executor, library_errors():
         rows = [r.as_dict() for r in run_with_progress(specs, out_dir, formats, executor, overwrite)]
     for r in rows:
         if r["error"]:

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, format_list, library_errors, load_spec_file, method_option,
-                      overwrite_option, progress, say, specs_argument)
+from ._common import (check_targets, format_list, library_errors, load_spec_file, make_folder,
+                      method_option, outputs, overwrite_option, progress, say, specs_argument)
 
 #: --format name -> file suffix
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
@@ -21,16 +21,19 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
 
     spec = load_spec_file(path, method)
     model = spec.model()
-    targets = [out_dir / f"{model.name}{OUTPUTS[f]}" for f in formats]
+    targets = outputs(out_dir, model.name, [OUTPUTS[f] for f in formats], source=path)
     motion_formats = [f for f in formats if f in MOTION_OUTPUTS]
-    check_targets(targets + [out_dir / f"{model.name}{MOTION_OUTPUTS[f]}" for f in motion_formats
-                             if spec.motion is not None], overwrite)
+    check_targets(targets + outputs(out_dir, model.name, [MOTION_OUTPUTS[f] for f in motion_formats
+                                                          if spec.motion is not None], source=path),
+                  overwrite)
     with library_errors():
         report = model.report(collisions=True)
         blobs = [to_bytes(model, format_for(t)) for t in targets]
         motion = spec.fold_motion() if spec.motion is not None else None
-    for t, blob in zip(targets, blobs):
-        write_atomic(t, blob)
+    make_folder(out_dir)
+    with library_errors():
+        for t, blob in zip(targets, blobs):
+            write_atomic(t, blob)
     if motion is not None:
         targets += write_motion(motion, out_dir, motion_formats, overwrite)
     return report, targets
@@ -53,7 +56,6 @@ def command(specs, out_dir, formats, overwrite, method, quiet):
     if a spec is invalid or an output exists without --overwrite, 1 if a model
     cannot be built, else 0 (use `curvedfold check` to gate on the tolerances).
     """
-    out_dir.mkdir(parents=True, exist_ok=True)
     status = 0
     with progress(specs, "building") as bar:
         for path in bar:

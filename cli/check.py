@@ -70,8 +70,10 @@ def command(specs, as_json, junit, method):
     if as_json:
         click.echo(json.dumps([r.to_dict() for r in reports], indent=2, allow_nan=False))
     if junit is not None:
-        from curvedfold.exchange import write_atomic
+        from curvedfold.exchange import make_folder, write_atomic
         from curvedfold.exchange.report import junit_bytes
 
-        write_atomic(junit, junit_bytes(cases))
+        with library_errors():
+            make_folder(junit.parent)
+            write_atomic(junit, junit_bytes(cases))
     raise SystemExit(status)

@@ -32,11 +32,14 @@ def command(name, out_dir, list_, overwrite):
         return
     if name not in examples:
         fail_input(f"unknown example {name!r}; expected one of {', '.join(sorted(examples))}")
-    out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / f"{name}.toml"
     if target.exists() and not overwrite:
         fail_input(f"{target} exists; use --overwrite to replace it")
     from curvedfold.exchange import write_atomic
 
-    write_atomic(target, examples[name])
+    from ._common import library_errors, make_folder
+
+    make_folder(out_dir)
+    with library_errors():
+        write_atomic(target, examples[name])
     say(f"wrote {target}")

@@ -8,8 +8,8 @@ from pathlib import Path
 import click
 
 from ._common import (check_targets, format_list, frames_option, library_errors, load_spec_file,
-                      method_option, motion_collisions, overwrite_option, say, spec_argument,
-                      to_option)
+                      make_folder, method_option, motion_collisions, outputs, overwrite_option, say,
+                      spec_argument, to_option)
 
 #: --format name -> file suffix
 OUTPUTS = {"glb": ".motion.glb", "fold": ".motion.fold", "svg": ".motion.svg",
@@ -20,13 +20,15 @@ def write_motion(motion, out_dir: Path, formats, overwrite: bool) -> list[Path]:
     """Check collisions, make every output in memory, then write them all."""
     from curvedfold.exchange import format_for, to_bytes, write_atomic
 
-    targets = [out_dir / f"{motion.name}{OUTPUTS[f]}" for f in formats]
+    targets = outputs(out_dir, motion.name, [OUTPUTS[f] for f in formats])
     check_targets(targets, overwrite)
     with library_errors():
         motion_collisions(motion)
         blobs = [to_bytes(motion, format_for(t)) for t in targets]
-    for t, blob in zip(targets, blobs):
-        write_atomic(t, blob)
+    make_folder(out_dir)
+    with library_errors():
+        for t, blob in zip(targets, blobs):
+            write_atomic(t, blob)
     return targets
 
 
@@ -64,7 +66,6 @@ def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method
     with library_errors():
         motion = parsed.fold_motion(frames=frames, to=to,
                                     alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))
-    out_dir.mkdir(parents=True, exist_ok=True)
     targets = write_motion(motion, out_dir, formats, overwrite)
     click.echo(summary_line(motion))
     say("wrote " + ", ".join(str(t) for t in targets))

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from ._common import check_targets, library_errors, load, overwrite_option, say, spec_argument
+from ._common import (check_targets, library_errors, load, make_folder, overwrite_option, say,
+                      spec_argument)
 
 dots_option = click.option("--dots", default="20x20", show_default=True,
                            help="Rows x columns of the dot pattern.")
@@ -66,10 +67,11 @@ def command(spec, out, dots, dot_seed, pitch_mm, png_px_per_mm, overwrite):
     with library_errors():
         mesh = model.mesh()
         svg = with_dots(model, pattern)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(out, svg)
-    write_atomic(targets[1], (json.dumps(pattern.to_dict(), indent=1) + "\n").encode())
-    if png_px_per_mm > 0:
-        image, _ = texture(pattern, mesh, model.paper, px_per_mm=png_px_per_mm)
-        write_image(targets[2], image.round().astype("uint8"))
+    make_folder(out.parent)
+    with library_errors():
+        write_atomic(out, svg)
+        write_atomic(targets[1], (json.dumps(pattern.to_dict(), indent=1) + "\n").encode())
+        if png_px_per_mm > 0:
+            image, _ = texture(pattern, mesh, model.paper, px_per_mm=png_px_per_mm)
+            write_image(targets[2], image.round().astype("uint8"))
     say("wrote " + ", ".join(str(t) for t in targets))

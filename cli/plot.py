@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from ._common import (check_targets, fail_input, frames_option, library_errors, load_spec_file,
-                      overwrite_option, say, spec_argument, to_option)
+                      make_folder, overwrite_option, say, spec_argument, to_option)
 
 
 def added_graphs(spec, index: int, frames: int | None, to: str | None) -> bytes:
@@ -103,6 +103,7 @@ def command(spec, out_file, frames, to, crease, overwrite):
         frames = parsed.motion["frames"]
     with library_errors():
         data = graphs(parsed, frames, to) if crease == 0 else added_graphs(parsed, crease, frames, to)
-    out_file.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(out_file, data)
+    make_folder(out_file.parent)
+    with library_errors():
+        write_atomic(out_file, data)
     say(f"wrote {out_file}")

@@ -11,6 +11,8 @@ from ._common import (
     BadInput,
     check_targets,
     library_errors,
+    make_folder,
+    outputs,
     overwrite_option,
     say,
     spec_argument,
@@ -67,10 +69,14 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
     if not isinstance(parsed, RotationalSpec):
         raise BadInput(f"{spec}: not a rotational design (expected a [rotational] table)")
     design = parsed.design
+    if no_optimise and not design.keyframes:
+        raise BadInput(f"{spec}: rotational.keyframe: --no-optimise uses the spec's keyframes as they"
+                       " are, and the spec has none (give [[rotational.keyframe]] tables or drop"
+                       " --no-optimise)")
     if bound is not None:
         design = replace(design, gap_bound=bound)
     name = design.name
-    targets = [out_dir / f"{name}{suffix}" for suffix in OUTPUTS]
+    targets = outputs(out_dir, name, OUTPUTS, source=spec)
     check_targets(targets, overwrite)
     with library_errors():
         if not no_optimise:
@@ -99,9 +105,10 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
             ".gap.svg": gap_svg,
             ".keyframes.toml": keyframes_toml(design).encode(),
         }
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for t, suffix in zip(targets, OUTPUTS):
-        write_atomic(t, blobs[suffix])
+    make_folder(out_dir)
+    with library_errors():
+        for t, suffix in zip(targets, OUTPUTS):
+            write_atomic(t, blobs[suffix])
     click.echo(f"{name}: {design.n} segments, {motion.n_frames} frames, keyframes {summary['keyframes']}")
     click.echo(f"{'frame':>5}  {'gap mean [mm]':>13}  {'gap max [mm]':>12}  {'angle-sum max [rad]':>19}"
                f"  {'flatness max [mm]':>17}  ok")

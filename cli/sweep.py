@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from ._common import BadInput, library_errors, overwrite_option, say
+from ._common import BadInput, library_errors, make_folder, overwrite_option, say
 from ._executors import executor_for, with_executor_options
 from .batch import FORMATS, exit_status, print_table, run_with_progress, write_summary
 
@@ -51,7 +51,7 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
         base = spec_from_dict(data, source=source)
         parsed = [parse_set(s) for s in sets]
         grid = sweep_grid(data, parsed, base=base.name)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(out_dir)
     t0 = time.perf_counter()
     if not fmts and batchable(parsed) and not one_at_a_time:
         with library_errors():
@@ -80,9 +80,13 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
         rows = [{**r.as_dict(), **values} for r, (_, _, values) in zip(built, grid)]
     elapsed = time.perf_counter() - t0
     if write_specs:
-        (out_dir / "specs").mkdir(exist_ok=True)
-        for name, d, _ in grid:
-            write_atomic(out_dir / "specs" / f"{name}.json", (json.dumps(d, indent=2) + "\n").encode())
+        from curvedfold.exchange import output_path
+
+        make_folder(out_dir / "specs")
+        with library_errors():
+            for name, d, _ in grid:
+                write_atomic(output_path(out_dir / "specs", name, ".json"),
+                             (json.dumps(d, indent=2) + "\n").encode())
     if not quiet:
         print_table(rows)
     write_summary(rows, out_dir, stem="sweep")
@@ -95,7 +99,8 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
     series = [(", ".join(f"{p}={v:g}" for p, v in zip(others, key)),
                [r[first] for r in g], [float("nan") if r.get(figure) is None else r[figure] for r in g])
               for key, g in list(groups.items())[:10]]
-    write_atomic(out_dir / "sweep.svg", plot(series, xlabel=first, ylabel=figure,
-                                             title=f"{base.name}: {figure} against {first}"))
+    with library_errors():
+        write_atomic(out_dir / "sweep.svg", plot(series, xlabel=first, ylabel=figure,
+                                                 title=f"{base.name}: {figure} against {first}"))
     say(f"{len(rows)} designs in {elapsed:.2f} s; summary in {out_dir / 'sweep.json'}, plot in {out_dir / 'sweep.svg'}")
     raise SystemExit(exit_status(rows))

@@ -60,7 +60,9 @@ class Row:
 
 
 def _targets(out_dir: Path, name: str, formats: Sequence[str]) -> list[Path]:
-    return [out_dir / f"{name}{OUTPUTS[f]}" for f in formats]
+    from .exchange import output_path
+
+    return [output_path(out_dir, name, OUTPUTS[f]) for f in formats]
 
 
 def build_job(spec: str | dict, out_dir: str | None, formats: Sequence[str] = (),
@@ -125,8 +127,10 @@ def run(specs: Iterable, out_dir: str | Path | None, *, formats: Sequence[str] =
     """
     from .exchange import remove_partial_files
 
+    from .exchange import make_folder
+
     if out_dir is not None:
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        make_folder(out_dir)
         remove_partial_files(out_dir)
     jobs = []
     for s in specs:
@@ -225,6 +229,8 @@ def _label(path: str, value: float) -> str:
 
 def sweep_grid(data: dict, sets: Sequence[tuple[str, list[float]]], *, base: str) -> list[tuple[str, dict, dict]]:
     """One ``(name, spec mapping, values)`` per combination of the swept values."""
+    from .spec import check_name
+
     out = []
     paths = [p for p, _ in sets]
     for combo in itertools.product(*[v for _, v in sets]):
@@ -232,6 +238,7 @@ def sweep_grid(data: dict, sets: Sequence[tuple[str, list[float]]], *, base: str
         for p, v in zip(paths, combo):
             set_path(d, p, v)
         name = "__".join([base] + [_label(p, v) for p, v in zip(paths, combo)])
+        check_name(name, path="--set")  # the swept design's name, made of base and the values
         d["name"] = name
         out.append((name, d, dict(zip(paths, combo))))
     return out

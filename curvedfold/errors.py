@@ -6,7 +6,7 @@ Errors that a user's input causes also derive from :class:`ValueError`, so
 
 from __future__ import annotations
 
-__all__ = ["CurvedFoldError", "SpecError", "GeometryError", "ExportError"]
+__all__ = ["CurvedFoldError", "SpecError", "GeometryError", "ExportError", "OutputError"]
 
 
 class CurvedFoldError(Exception):
@@ -42,3 +42,9 @@ class GeometryError(CurvedFoldError, ValueError):
 
 class ExportError(CurvedFoldError, ValueError):
     """An object cannot be written in the requested format."""
+
+
+class OutputError(ExportError):
+    """An output cannot be written where it was asked for: its folder is a file or cannot be
+    made, it is not writable, the disk is full. ``str(err)`` names the path; the CLI treats
+    it as bad input (exit 2)."""

@@ -28,9 +28,51 @@ from .exchange._common import read_bytes
 from .paper import Paper
 
 __all__ = ["Spec", "RotationalSpec", "load_spec", "read_spec", "read_spec_data", "spec_from_dict",
-           "SPEC_VERSION"]
+           "SPEC_VERSION", "NAME_MAX", "check_name", "name_problem", "MAX_DEPTH"]
 
 SPEC_VERSION = 1
+
+#: the longest design name; every output file name (NAME + the longest suffix, ".motion.fold",
+#: and the temporary prefix and suffix of an atomic write) stays under the 255 bytes of a file name
+NAME_MAX = 200
+#: the characters a design name may hold (ASCII): letters, digits and ``-_.+=`` (``+`` and
+#: ``=`` because a sweep names its designs ``base__c0_alpha_deg1=30`` and ``1e+06``)
+NAME_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.+=")
+#: deepest nesting of tables and lists a spec file may have (a spec needs 4)
+MAX_DEPTH = 32
+
+
+def name_problem(name: Any) -> str | None:
+    """Why ``name`` breaks the design-name rule (docs/untrusted-input.md), or None.
+
+    The rule: a string of 1 to :data:`NAME_MAX` ASCII letters, digits and ``-_.+=``, not
+    starting with a dot and holding no ``..``. So a name is always one file name inside
+    the output folder: no path separators, no control characters, no hidden files.
+    """
+    if not isinstance(name, str):
+        return f"expected a design name (a string), got {_describe(name)}"
+    if not name:
+        return "expected a design name of at least 1 character, got an empty string"
+    if len(name) > NAME_MAX:
+        return f"expected a design name of at most {NAME_MAX} characters, got {len(name)}"
+    bad = sorted({c for c in name if c not in NAME_CHARACTERS})
+    if bad:
+        shown = ", ".join(repr(c) for c in bad[:5])
+        return (f"expected a design name of letters, digits and -_.+= only, got {shown}"
+                f" in {name[:40]!r}{'...' if len(name) > 40 else ''}")
+    if name.startswith("."):
+        return f"expected a design name not starting with '.', got {name[:40]!r}"
+    if ".." in name:
+        return f"expected a design name without '..', got {name[:40]!r}"
+    return None
+
+
+def check_name(name: Any, *, source: str = "<spec>", path: str = "name") -> str:
+    """``name`` if it keeps the design-name rule (:func:`name_problem`), else a SpecError naming ``path``."""
+    problem = name_problem(name)
+    if problem:
+        raise SpecError(problem, source=source, path=path)
+    return name
 
 
 class _Invalid(Exception):
@@ -41,10 +83,12 @@ class _Invalid(Exception):
 def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
+    if isinstance(value, int) and value.bit_length() > 64:
+        return f"an integer of {value.bit_length()} bits"
     if isinstance(value, (int, float)):
         return f"the number {value!r}"
     if isinstance(value, str):
-        return f"the string {value!r}"
+        return f"the string {value[:60]!r}" + ("..." if len(value) > 60 else "")
     if isinstance(value, list):
         return f"a list of {len(value)} items"
     if isinstance(value, dict):
@@ -53,6 +97,8 @@ def _describe(value: Any) -> str:
 
 
 def _number(path, v, *, positive=False, minimum=None):
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) > 1e300:
+        raise _Invalid(path, f"expected a finite number, got an integer of {v.bit_length()} bits")
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise _Invalid(path, f"expected a finite number, got {_describe(v)}")
     if positive and not v > 0:
@@ -71,6 +117,24 @@ def _integer(path, v, *, minimum=None):
     if minimum is not None and v < minimum:
         raise _Invalid(path, f"expected a whole number >= {minimum}, got {v}")
     return v
+
+
+def _name(path, v):
+    problem = name_problem(v)
+    if problem:
+        raise _Invalid(path, problem)
+    return v
+
+
+def _default_name(source: str, fallback: str) -> str:
+    """The design name a spec without ``name`` gets: its file name up to the first dot."""
+    if source == "<spec>":
+        return fallback
+    name = Path(source).name.split(".")[0]
+    problem = name_problem(name)
+    if problem:
+        raise _Invalid("name", f"the file name gives no valid design name ({problem}); set name")
+    return name
 
 
 def _string(path, v):
@@ -198,7 +262,7 @@ _MOTION = {
     "alpha_max_deg": _alpha_max,
 }
 _MESH = {"method": _choice("analytic", "exact")}
-_TOP = {"version": None, "name": _string, "paper": None, "crease": None, "tolerance": None,
+_TOP = {"version": None, "name": _name, "paper": None, "crease": None, "tolerance": None,
         "motion": None, "mesh": None, "trim": None}
 
 
@@ -319,8 +383,27 @@ class Spec:
         return self.model().motion(**settings)
 
 
+def _too_deep(data: Any, limit: int = MAX_DEPTH) -> bool:
+    """Whether tables and lists nest deeper than ``limit`` (walked without recursion)."""
+    stack = [(data, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict):
+            children = node.values()
+        elif isinstance(node, (list, tuple)):
+            children = node
+        else:
+            continue
+        if depth > limit:
+            return True
+        stack.extend((c, depth + 1) for c in children if isinstance(c, (dict, list, tuple)))
+    return False
+
+
 def spec_from_dict(data: Any, *, source: str = "<spec>") -> Spec:
     """Check a spec mapping (as parsed from TOML or JSON) and build its objects."""
+    if _too_deep(data):
+        raise SpecError(f"expected tables and lists nested at most {MAX_DEPTH} deep", source=source)
     try:
         return _spec(data, source)
     except _Invalid as err:
@@ -363,13 +446,12 @@ class RotationalSpec:
 def _rotational_spec(data: Any, source: str) -> RotationalSpec:
     from .rotational import RotationalDesign, State
 
-    _table("", data, {"version": None, "name": _string, "rotational": None}, required=("version", "rotational"))
+    top = _table("", data, {"version": None, "name": _name, "rotational": None},
+                 required=("version", "rotational"))
     version = data["version"]
     if version != SPEC_VERSION or isinstance(version, bool):
         raise _Invalid("version", f"expected {SPEC_VERSION}, got {_describe(version)}")
-    name = data.get("name") or (Path(source).name.split(".")[0] if source != "<spec>" else "sphere")
-    if "name" in data:
-        name = _string("name", data["name"])
+    name = top["name"] if "name" in top else _default_name(source, "sphere")
     f = _table("rotational", data["rotational"], _ROTATIONAL, required=("segments", "k2d"))
     frames = f.get("frames", 20)
     raw_keys = data["rotational"].get("keyframe", [])
@@ -413,7 +495,7 @@ def _spec(data: Any, source: str):
     version = data["version"]
     if version != SPEC_VERSION or isinstance(version, bool):
         raise _Invalid("version", f"expected {SPEC_VERSION}, got {_describe(version)}")
-    name = top.get("name") or (Path(source).name.split(".")[0] if source != "<spec>" else "model")
+    name = top["name"] if "name" in top else _default_name(source, "model")
     paper_f = _table("paper", data["paper"], _PAPER)
     if "polygon" in paper_f:
         if "width" in paper_f or "height" in paper_f:
@@ -536,6 +618,12 @@ def read_spec_data(path: str | Path) -> tuple[Any, str]:
                         source=source) from None
     except tomllib.TOMLDecodeError as err:
         raise SpecError(f"invalid TOML: {err}", source=source) from None
+    except RecursionError:
+        raise SpecError(f"expected tables and lists nested at most {MAX_DEPTH} deep, got far"
+                        " deeper nesting", source=source) from None
+    except ValueError as err:  # e.g. an integer of more than 4300 digits
+        raise SpecError(f"invalid {suffix[1:].upper()}: {str(err).splitlines()[0][:200]}",
+                        source=source) from None
     return data, source
 
 

@@ -133,7 +133,7 @@ def test_geometry_error_is_one_line_exit_2(runner, spec, tmp_path):
     result = runner.invoke(main, ["build", str(bad), "-o", str(tmp_path / "o")])
     assert result.exit_code == 2
     assert "crease[0].alpha_deg" in result.output and "0 < alpha < 90" in result.output
-    assert not list((tmp_path / "o").iterdir())
+    assert not (tmp_path / "o").exists()  # an invalid spec leaves no empty output folder
     no_traceback(result)
 
 

@@ -11,9 +11,9 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..errors import ExportError
+from ..errors import ExportError, OutputError, SpecError
 
-__all__ = ["export", "to_bytes", "FORMATS", "format_for"]
+__all__ = ["export", "to_bytes", "FORMATS", "format_for", "output_path", "make_folder", "write_atomic"]
 
 #: extension -> module name
 FORMATS = {".obj": "obj", ".glb": "gltf", ".svg": "svg", ".fold": "fold", ".json": "report",
@@ -35,26 +35,70 @@ def to_bytes(obj, fmt: str) -> bytes:
     if fmt == "report_text":
         return (obj.report().to_text() + "\n").encode()
     if fmt == "report_csv":
+        from ._common import is_motion
         from .report import csv_bytes
 
+        if not is_motion(obj):
+            raise ExportError("a .csv file holds one row per frame of a fold motion; for a model"
+                              " write .json or .txt")
         return csv_bytes(obj)
     return import_module(f"{__name__}.{fmt}").to_bytes(obj)
 
 
+def output_path(out_dir: str | Path, name: str, suffix: str) -> Path:
+    """``out_dir/NAME+suffix``, the one way an output path is composed from a design name.
+
+    The name must keep the design-name rule (:func:`curvedfold.spec.name_problem`), a
+    :class:`SpecError` naming ``name`` otherwise; the path is checked to lie directly in
+    ``out_dir`` whatever ``name`` and ``suffix`` hold.
+    """
+    from ..spec import name_problem
+
+    problem = name_problem(name)
+    if problem:
+        raise SpecError(problem, path="name")
+    out_dir = Path(out_dir)
+    path = out_dir / f"{name}{suffix}"
+    if (os.path.normpath(path.parent) != os.path.normpath(out_dir) or path.name in ("", ".", "..")
+            or os.sep in path.name or (os.altsep and os.altsep in path.name)):
+        raise SpecError(f"the output {path.name!r} would not lie in {str(out_dir)!r}", path="name")
+    return path
+
+
+def make_folder(folder: str | Path) -> Path:
+    """Create ``folder`` (and its parents) if missing; an :class:`OutputError` naming it when it
+    cannot be (a parent is a file, no permission)."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f"{folder}: cannot create the output folder"
+                          f" ({err.strerror or err})") from None
+    if not folder.is_dir():
+        raise OutputError(f"{folder}: cannot create the output folder (a file has that name)")
+    return folder
+
+
 def write_atomic(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    """Write ``data`` to ``path`` through a temporary file and a rename: the file is written
+    whole or not at all. An :class:`OutputError` naming the path when it cannot be written."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=PARTIAL_SUFFIX)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=PARTIAL_SUFFIX)
+    except OSError as err:
+        raise OutputError(f"{path}: cannot write ({err.strerror or err})") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(err, OSError):
+            raise OutputError(f"{path}: cannot write ({err.strerror or err})") from None
         raise
 
 
