@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings", "curvedfold.multicrease",
+MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings", "curvedfold.multicrease.sheet",
            "curvedfold.mesh", "curvedfold.developability", "curvedfold.spec", "curvedfold.rgbd.pattern"]
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -164,12 +164,12 @@ def test_wrong_torsion_sign_is_caught(monkeypatch):
     """The trap of DESIGN.md for the outer rulings: flipping tau in (2.8) + (2.9) keeps the
     sheet self-consistent in 3D but breaks isometry to the pattern."""
     good = face_isometry(three_creases().mesh()).max()
-    frame = mc._crease_frame
+    frame = mc.geometry._crease_frame
 
     def flipped(side, d1, d2, d3, *rest):
         return frame(side, d1, d2, -d3, *rest)
 
-    monkeypatch.setattr(mc, "_crease_frame", flipped)
+    monkeypatch.setattr(mc.geometry, "_crease_frame", flipped)
     bad = face_isometry(three_creases().mesh()).max()
     assert bad > 50 * good
 

@@ -1,0 +1,165 @@
+"""Moving an added crease's control points (8.1.1, input modes ii and iii): :func:`try_move` and :func:`optimize`."""
+
+from __future__ import annotations
+
+import math
+from contextvars import ContextVar
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..errors import GeometryError
+from .bspline import N_CONTROL
+from .costs import COSTS
+from .design import AddedCrease, Surface
+from .geometry import added_geometry
+
+
+@dataclass(frozen=True)
+class Optimisation:
+    """What :func:`optimize` did: costs before and after, evaluations, the new control points."""
+
+    cost: str
+    then: str | None
+    method: str
+    before: float
+    after: float
+    then_before: float | None
+    then_after: float | None
+    evaluations: int
+    control_points: np.ndarray = field(repr=False)
+
+    def to_dict(self) -> dict:
+        return {"cost": self.cost, "then": self.then, "method": self.method,
+                "before": self.before, "after": self.after, "then_before": self.then_before,
+                "then_after": self.then_after, "evaluations": self.evaluations,
+                "control_points": self.control_points.tolist()}
+
+
+def _costs_of(crease: AddedCrease, inner: Surface, paper, index: int, names) -> tuple[float, ...]:
+    try:
+        geo = added_geometry(index, replace(crease, assignment=None), inner, paper)
+    except GeometryError:
+        return tuple(math.inf for _ in names)
+    a = geo.alpha
+    if (a.max() > 0 and a.min() < 0) or np.abs(a).max() >= _ALPHA_LIMIT:
+        # a fold that changes between mountain and valley (k2d through 0: the rulings are
+        # undefined there) or folds flat is not a design the search may move to
+        return tuple(math.inf for _ in names)
+    return tuple(COSTS[n](geo) for n in names)
+
+
+#: |alpha| an optimisation may not reach (a crease folded nearly flat onto itself)
+_ALPHA_LIMIT = math.radians(85.0)
+
+
+#: called as ``hook(crease_index, evaluations, max_evaluations)`` while a Sheet optimises
+#: an added crease (a CLI sets it to show progress; the library itself never prints)
+OPTIMISATION_PROGRESS: ContextVar = ContextVar("curvedfold_optimisation_progress", default=None)
+
+
+def try_move(crease: AddedCrease, inner: Surface, paper, *, point: int, delta, cost: str = "crossing",
+             index: int = 1) -> tuple[AddedCrease, bool]:
+    """Input mode (ii) of 8.1.1: move control point ``point`` by ``delta`` only if the cost
+    does not increase. Returns the crease (moved or not) and whether it moved."""
+    if cost not in COSTS:
+        raise GeometryError(f"expected one of {', '.join(COSTS)}, got {cost!r}", field="cost")
+    moved = crease.moved(point, delta)
+    (before,) = _costs_of(crease, inner, paper, index, (cost,))
+    (after,) = _costs_of(moved, inner, paper, index, (cost,))
+    if after <= before:
+        return moved, True
+    return crease, False
+
+
+def optimize(crease: AddedCrease, inner: Surface, paper, *, cost: str = "crossing",
+             then: str | None = None, method: str = "local", step: float | None = None,
+             max_evaluations: int = 4000, index: int = 1, progress=None) -> Optimisation:
+    """Input mode (iii) of 8.1.1: move the control points to lower ``cost``; then, if
+    ``then`` is given, lower that cost without raising the first above what it reached.
+
+    A move is admissible only where the crease can be built, keeps one fold direction
+    (alpha does not change sign) and folds less than 85 degrees.
+
+    ``method="local"`` is the thesis's search: each control point in turn is tried at
+    ``step`` in eight directions and the best move that lowers the cost is kept; when a
+    pass over all points finds none the step is halved, down to 1/64 of the first.
+    ``method`` may also name a scipy.optimize.minimize method (e.g. "Nelder-Mead",
+    "Powell") working on all twelve coordinates. ``progress(evaluations)`` is called
+    now and then.
+    """
+    for name in (cost, then):
+        if name is not None and name not in COSTS:
+            raise GeometryError(f"expected one of {', '.join(COSTS)}, got {name!r}", field="optimize.cost")
+    count = [0]
+    base = replace(crease, assignment=None, optimize=None)
+
+    def values(cp):
+        count[0] += 1
+        if progress is not None and count[0] % 50 == 0:
+            progress(count[0])
+        return _costs_of(replace(base, control_points=cp), inner, paper, index,
+                         (cost,) + ((then,) if then else ()))
+
+    if step is None:
+        span = np.ptp(base.control_points, axis=0).max()
+        step = 0.02 * float(span)
+    start = np.array(base.control_points)
+    first = values(start)
+    if not math.isfinite(first[0]):
+        raise GeometryError("the crease cannot be built as given, so it cannot be optimised",
+                            field="optimize")
+
+    def search(cp, objective):
+        best = objective(cp)
+        if method == "local":
+            h = step
+            dirs = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
+                            dtype=float)
+            dirs[4:] /= math.sqrt(2.0)
+            while h >= step / 64 and count[0] < max_evaluations and best > 0:
+                improved = False
+                for k in range(N_CONTROL):
+                    trials = []
+                    for d in dirs:
+                        c2 = cp.copy()
+                        c2[k] += h * d
+                        trials.append((objective(c2), c2))
+                        if count[0] >= max_evaluations:
+                            break
+                    value, c2 = min(trials, key=lambda x: x[0])
+                    if value < best:
+                        best, cp, improved = value, c2, True
+                    if count[0] >= max_evaluations:
+                        break
+                if not improved:
+                    h /= 2
+            return cp, best
+        def f(x):
+            v = objective(x.reshape(N_CONTROL, 2))
+            return v if math.isfinite(v) else 1e30
+
+        res = minimize(f, cp.ravel(), method=method,
+                       options={"maxfev": max(1, max_evaluations - count[0]), "xatol": step / 64,
+                                "fatol": 0.0} if method == "Nelder-Mead" else {"maxfev": max(1, max_evaluations - count[0])})
+        x = res.x.reshape(N_CONTROL, 2)
+        v = objective(x)
+        return (x, v) if v <= best else (cp, best)
+
+    cp, after = search(start, lambda c: values(c)[0])
+    then_before = first[1] if then else None
+    then_after = None
+    if then:
+        bound = after
+
+        def second(c):
+            a, b = values(c)
+            return b if a <= bound + 1e-12 else math.inf
+
+        cp, then_after = search(cp, second)
+        after = values(cp)[0]
+    return Optimisation(cost=cost, then=then, method=method, before=float(first[0]), after=float(after),
+                        then_before=None if then_before is None else float(then_before),
+                        then_after=None if then_after is None else float(then_after),
+                        evaluations=count[0], control_points=cp)

@@ -1,0 +1,219 @@
+"""Folded states and keyframes of a rotational design, computed (9.1.3, 9.2.4): :func:`folded_state`, :func:`optimise_keyframes`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..errors import GeometryError
+from .design import RotationalDesign
+from .state import State
+
+
+def check_state(design: RotationalDesign, state: State, *, samples: int | None = None, model=None):
+    """``(mean gap, largest gap, inadmissible)`` of a state: the gap (mm, 9.2.2) with the
+    state's own pose, and how many things make it no folded sheet: the segment's ruling
+    crossings (pairs that cross inside the paper, rulings across the crease) plus the
+    boundary-crease edges folded through 180 degrees (the neighbouring segments have
+    passed through each other: the boundary folds the other way from the flat start).
+    ``model``: the segment's FoldModel for the state's alpha and tau when it is at hand."""
+    if not np.any(state.alpha):
+        return 0.0, 0.0, 0
+    try:
+        fm = model if model is not None else design.segment(state, samples)
+        mesh = fm.mesh()
+    except GeometryError:
+        return math.inf, math.inf, 1 << 30
+    d = design.gap(mesh, state.pose)
+    r = fm.report()
+    return float(d.mean()), float(d.max()), int(r.crossings + r.rulings_across_crease
+                                                + design.overfolded(mesh, state))
+
+
+def keep_rulings(reference: State, alpha: np.ndarray) -> np.ndarray:
+    """Torsion control values that keep the rulings' angles of ``reference`` at the fold
+    angles ``alpha``: by (2.8), (2.9) with k sin(alpha) = k2d tan(alpha) (case B),
+    cot(beta) stays as it is when tau scales with tan(alpha)."""
+    ref = np.tan(np.clip(reference.alpha, 1e-9, None))
+    return reference.tau * np.tan(alpha) / ref
+
+
+def optimise_state(design: RotationalDesign, start: State, *, samples: int | None = None,
+                   anchor: float = 0.5, smooth: float = 0.05, tau_max: float = 0.05,
+                   max_evaluations: int = 40) -> tuple[State, dict]:
+    """Lower the gap over the alpha and tau control values and the pose, from ``start``
+    (least squares, scipy's Levenberg-Marquardt: the gap's nearest-edge distances are only
+    piecewise smooth, where it converges far better than the trust-region methods; alpha
+    within 0.2-88 degrees and |tau| <= ``tau_max`` are checked afterwards). The residuals
+    are the gap's distances at its reference points (mm), ``anchor`` times the change of
+    alpha from ``start`` (degrees: the frame stays at its stage of the fold instead of
+    drifting to the trivially gapless flat sheet) and ``smooth`` times the steps between
+    neighbouring alpha (degrees) and tau (1e-3/mm) control values. A result less admissible
+    than the start (:func:`check_state`) or with a larger gap is pulled back along the way
+    from the start until it is not. ``max_evaluations`` is scipy's ``max_nfev``. Returns the
+    state and ``{"before", "after", "max", "inadmissible", "evaluations"}`` (mean and
+    largest gaps, mm; the count of :func:`check_state`)."""
+    m = design.control_count
+    count = [0]
+    ref = 50
+    a0 = np.degrees(start.alpha)
+
+    def residuals(x):
+        count[0] += 1
+        state = State(x[:m], x[m:2 * m], x[2 * m:])
+        try:
+            d = design.gap(design.segment(state, samples).mesh(), state.pose, count=ref)
+        except GeometryError:
+            d = np.full(ref, 1e3)
+        alpha = np.degrees(x[:m])
+        return np.r_[d, anchor * (alpha - a0), smooth * np.diff(alpha), smooth * 1e3 * np.diff(x[m:2 * m])]
+
+    lo = np.r_[np.full(m, math.radians(0.2)), np.full(m, -tau_max), np.full(2, -math.pi),
+               np.full(2, -design.radius)]
+    hi = np.r_[np.full(m, math.radians(88.0)), np.full(m, tau_max), np.full(2, math.pi),
+               np.full(2, design.radius)]
+    x0 = np.clip(start.vector, lo + 1e-12, hi - 1e-12)
+    start = State(x0[:m], x0[m:2 * m], x0[2 * m:])
+    before, _, crossed0 = check_state(design, start, samples=samples)
+    res = least_squares(residuals, x0, diff_step=1e-6, method="lm", max_nfev=max_evaluations)
+    x = res.x
+    for _ in range(12):
+        state = State(x[:m], x[m:2 * m], x[2 * m:])
+        mean, top, crossed = check_state(design, state, samples=samples)
+        if crossed <= crossed0 and mean <= before and np.all((x >= lo) & (x <= hi)):
+            break
+        x = 0.5 * (x + x0)
+    else:
+        state, (mean, top, crossed) = start, check_state(design, start, samples=samples)
+    return state, {"before": before, "after": mean, "max": top, "inadmissible": crossed,
+                   "evaluations": count[0]}
+
+
+def folded_state(design: RotationalDesign, *, target: float | None = None,
+                 samples: int | None = None) -> tuple[State, dict]:
+    """The folded state (frame 0), computed. From :meth:`RotationalDesign.meridian_guess`
+    (alpha of the meridian, tau = 0), torsion is tried at a ladder of ruling slants
+    (cot beta = tau / (k2d tan alpha) in 0, +-1, +-2, 2.5, +-3, 4, the pose fitted to each)
+    and the best admissible one is kept (:func:`check_state`: no crossing rulings, no
+    boundary crease folded through 180 degrees). Where none is admissible, even the best
+    leaves a mean gap over ``target`` (mm; 0.6 of the design's bound by default) or the
+    whole model's faces pass through each other (:meth:`RotationalDesign.collisions`), the
+    fold is scaled down (alpha times 0.95, 0.9, ...) until none of that holds: the most
+    folded state that can meet the bound (the meridian's alpha folds the boundary creases through
+    each other; a curved boundary crease can only close where it is folded little, see
+    the module docstring). :func:`optimise_state` refines the result."""
+    target = 0.6 * design.gap_bound if target is None else target
+    guess = design.meridian_guess(samples=samples)
+    k2d = np.abs(design.control_k2d)
+    for scale in np.arange(1.0, 0.24, -0.05):
+        alpha = scale * guess.alpha
+        best = None
+        for cot in (0.0, 1.0, -1.0, 2.0, -2.0, 2.5, 3.0, -3.0, 4.0):
+            tau = cot * k2d * np.tan(alpha)
+            trial = State(alpha, tau, guess.pose)
+            try:
+                fm = design.segment(trial, samples)
+                mesh = fm.mesh()
+            except GeometryError:
+                continue
+            trial = replace(trial, pose=design.fit_pose(mesh, guess.pose, design.aligned_pose(mesh)))
+            mean, _, crossed = check_state(design, trial, samples=samples, model=fm)
+            if best is None or (crossed > 0, mean) < best[0]:
+                best = ((crossed > 0, mean), trial)
+        if (best is not None and not best[0][0] and best[0][1] <= target
+                and not design.collisions(best[1])):
+            break
+    if best is None:
+        raise GeometryError("no folded state could be built for this crease pattern", field="k2d")
+    state, info = optimise_state(design, best[1], samples=samples)
+    if design.collisions(state):    # the refinement moved alpha into a collision
+        state = best[1]
+        info.update(zip(("after", "max", "inadmissible"), check_state(design, state, samples=samples)))
+    info["start"] = float(check_state(design, guess, samples=samples)[0])
+    info["scale"] = float(scale)
+    return state, info
+
+
+def frame_checks(design: RotationalDesign, states=None, *, samples: int | None = None) -> list[tuple]:
+    """:func:`check_state` of every frame 0..F."""
+    return [check_state(design, s, samples=samples) for s in (states or design.states())]
+
+
+def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple[State, dict]:
+    """Frame ``frame`` optimised as a keyframe: started from its interpolated state or
+    from its alpha with the torsion that keeps the rulings of the keyframe before it
+    (times 0.7-1.4), whichever is admissible with the smallest gap once its pose is fitted."""
+    keys = dict(design.keyframes)
+    before = max(k for k in keys if k < frame)
+    interp = states[frame]
+    kept = keep_rulings(keys[before], interp.alpha)
+    starts = [interp] + [State(interp.alpha, f * kept, interp.pose) for f in (1.0, 0.85, 1.2, 0.7, 1.4)]
+    best = None
+    for st in starts:
+        try:
+            fm = design.segment(st, samples)
+            mesh = fm.mesh()
+        except GeometryError:
+            continue
+        st = replace(st, pose=design.fit_pose(mesh, st.pose, design.aligned_pose(mesh)))
+        mean, _, crossed = check_state(design, st, samples=samples, model=fm)
+        if best is None or (crossed > 0, mean) < best[0]:
+            best = ((crossed > 0, mean), st)
+    return optimise_state(design, best[1], samples=samples)
+
+
+def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
+                       margin: float = 0.6, collisions: bool = True, samples: int | None = None,
+                       progress=None, max_keyframes: int | None = None):
+    """The folded state (keyframe 0, from :func:`folded_state` unless the design has one)
+    and further keyframes until every frame's mean gap is under ``margin`` times ``bound``
+    (the design's ``gap_bound`` by default; the margin keeps frames clear of the bound
+    rather than just under it) and every frame is admissible (:func:`check_state`). Each
+    round takes the worst frame (inadmissible first, then the gap), optimises it as a
+    keyframe (:func:`_keyframe`, :func:`optimise_state`) and interpolates again. Then, with
+    ``collisions``, every other frame whose whole model passes through itself
+    (:meth:`RotationalDesign.collisions`; typically neighbours crossing within a gap of an
+    interpolated frame) is made a keyframe the same way. Returns the design with its
+    keyframes and a log of what was done; ``progress(frame, info)`` is called after each
+    keyframe."""
+    bound = (design.gap_bound if bound is None else bound) * margin
+    log = []
+
+    def add(frame, state, info):
+        nonlocal design
+        design = design.with_keyframe(frame, state)
+        log.append({"frame": frame, **info})
+        if progress:
+            progress(frame, info)
+
+    if 0 not in dict(design.keyframes):
+        add(0, *folded_state(design, target=bound, samples=samples))
+    limit = max_keyframes if max_keyframes is not None else design.frames
+    tried = set()
+    while len(dict(design.keyframes)) < limit:
+        states = design.states()
+        checks = frame_checks(design, states, samples=samples)
+        keyset = set(dict(design.keyframes)) | {design.frames}
+        bad = [f for f in range(design.frames + 1) if f not in keyset and f not in tried
+               and (checks[f][2] > 0 or checks[f][0] >= bound)]
+        if not bad:
+            break
+        worst = max(bad, key=lambda f: (checks[f][2] > 0, checks[f][0]))
+        tried.add(worst)
+        state, info = _keyframe(design, worst, states, samples=samples)
+        add(worst, state, {**info, "before": float(checks[worst][0])})
+    while collisions and len(dict(design.keyframes)) < limit:
+        states = design.states()
+        keyset = set(dict(design.keyframes)) | {design.frames}
+        hit = next((f for f in range(design.frames + 1) if f not in keyset | tried
+                    and design.collisions(states[f])), None)
+        if hit is None:
+            break
+        tried.add(hit)
+        state, info = _keyframe(design, hit, states, samples=samples)
+        add(hit, state, {**info, "before": float(check_state(design, states[hit], samples=samples)[0]),
+                         "collided": True})
+    return design, log
