@@ -315,9 +315,21 @@ class _Assembly:
 
 
 def _add_crease(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> None:
-    """Cut the inner surface along an added crease and add its outer strip."""
-    paper = asm.paper
-    n = len(geo.t)
+    """Cut the inner surface along an added crease and add its outer strip: the ruled
+    quads and fans (:func:`_add_ruled_faces`), the end faces (:func:`_add_end_faces`)
+    and the crease's segments (:func:`_add_crease_segments`)."""
+    ids = _cut_inner(asm, geo, faces)
+    o = geo.outer
+    z_ids = asm.add_vertices(o.end_2d, o.end_3d)
+    arc = _OutlineArc(asm.paper, geo)
+    _add_ruled_faces(asm, geo, ids, z_ids, arc)
+    _add_end_faces(asm, geo, ids, z_ids, arc)
+    _add_crease_segments(asm, geo)
+
+
+def _cut_inner(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> np.ndarray:
+    """Add the crease's path vertices, cut its surface along it and split the faces
+    beside the inner crease's chords at the interpolated inner rulings; the path's ids."""
     ids = asm.add_vertices(geo.x2d, geo.x3d)
     asm.paths[geo.index] = ids
     inner = geo.inner
@@ -338,67 +350,89 @@ def _add_crease(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> None:
     asm.cut(geo.x2d, ids, keep_point, faces)
     for new, target in chords:
         asm.split_face(new, target)
+    return ids
 
-    o = geo.outer
-    side = "L" if geo.crease.side == "left" else "R"
-    z_ids = asm.add_vertices(o.end_2d, o.end_3d)
-    y_ids = ids[o.vertex]
-    # positions along the outline arc beyond the crease, from its start to its end
-    per = paper.perimeter
-    s_par, e_par = geo.end_param
-    fwd_total = (e_par - s_par) % per
-    probe = float(geo.outer_param[len(geo.outer_param) // 2])
-    forward = (probe - s_par) % per < fwd_total
-    if forward:
-        def w(x):
-            return (np.asarray(x) - s_par) % per
-        total = fwd_total
-    else:
-        def w(x):
-            return (s_par - np.asarray(x)) % per
-        total = (s_par - e_par) % per
-    wz = w(geo.outer_param)
-    cpar = paper.cumulative[:-1]
-    wc = w(cpar)
-    corner_on = (wc > 1e-9) & (wc < total - 1e-9)
 
-    def corners_between(w_from, w_to):
+class _OutlineArc:
+    """Positions along the outline arc beyond an added crease, from its start to its end,
+    and the paper corners on that arc."""
+
+    def __init__(self, paper, geo: AddedGeometry) -> None:
+        per = paper.perimeter
+        s_par, e_par = geo.end_param
+        fwd_total = (e_par - s_par) % per
+        probe = float(geo.outer_param[len(geo.outer_param) // 2])
+        self.forward = (probe - s_par) % per < fwd_total
+        self.start, self.perimeter = s_par, per
+        self.total = fwd_total if self.forward else (s_par - e_par) % per
+        self.outline = paper.outline
+        self.ruling_ends = self.w(geo.outer_param)            # wz: the outer rulings' ends
+        self.corners = self.w(paper.cumulative[:-1])          # wc
+        self.corner_on = (self.corners > 1e-9) & (self.corners < self.total - 1e-9)
+
+    def w(self, x) -> np.ndarray:
+        if self.forward:
+            return (np.asarray(x) - self.start) % self.perimeter
+        return (self.start - np.asarray(x)) % self.perimeter
+
+    def corners_between(self, w_from, w_to) -> np.ndarray:
         """Corner positions strictly between two arc positions, ordered from w_from to w_to."""
+        wc = self.corners
         lo, hi = min(w_from, w_to), max(w_from, w_to)
-        sel = np.flatnonzero(corner_on & (wc > lo + 1e-9) & (wc < hi - 1e-9))
+        sel = np.flatnonzero(self.corner_on & (wc > lo + 1e-9) & (wc < hi - 1e-9))
         sel = sel[np.argsort(wc[sel])]
         return sel if w_from <= w_to else sel[::-1]
 
-    def corner_ids(sel, src2, src3):
-        if len(sel) == 0:
-            return []
-        p2 = paper.outline[sel]
-        s3 = np.c_[src2, np.zeros(len(src2))]
-        rot, tr = rigid_fit_batch(s3[None], src3[None])
-        p3 = np.c_[p2, np.zeros(len(p2))] @ rot[0].T + tr[0]
-        return list(asm.add_vertices(p2, p3))
 
-    def flat_ids(which, sel):
-        if len(sel) == 0:
-            return []
-        p2 = paper.outline[sel]
-        return list(asm.add_vertices(p2, geo.flat_position(which, p2)))
+def _corner_ids(asm: _Assembly, sel, src2, src3) -> list:
+    """New vertices at the paper corners ``sel``, placed by the rigid map of a face's
+    2D points ``src2`` to its 3D points ``src3``."""
+    if len(sel) == 0:
+        return []
+    p2 = asm.paper.outline[sel]
+    s3 = np.c_[src2, np.zeros(len(src2))]
+    rot, tr = rigid_fit_batch(s3[None], src3[None])
+    p3 = np.c_[p2, np.zeros(len(p2))] @ rot[0].T + tr[0]
+    return list(asm.add_vertices(p2, p3))
 
-    # ruled quads and the fans at knots
+
+def _flat_ids(asm: _Assembly, geo: AddedGeometry, which: int, sel) -> list:
+    """New vertices at the paper corners ``sel`` on the flat end face ``which``."""
+    if len(sel) == 0:
+        return []
+    p2 = asm.paper.outline[sel]
+    return list(asm.add_vertices(p2, geo.flat_position(which, p2)))
+
+
+def _add_ruled_faces(asm: _Assembly, geo: AddedGeometry, ids, z_ids, arc: _OutlineArc) -> None:
+    """One ruled quad per pair of neighbouring outer rulings (a triangle for the fan at a
+    knot), with the paper corners between their ends."""
+    o = geo.outer
+    side = "L" if geo.crease.side == "left" else "R"
+    y_ids = ids[o.vertex]
+    wz = arc.ruling_ends
     m = len(o.length)
     for q in range(m - 1):
         if o.vertex[q] == o.vertex[q + 1]:
-            ring = [y_ids[q], z_ids[q + 1]] + corner_ids(corners_between(wz[q + 1], wz[q]),
+            ring = [y_ids[q], z_ids[q + 1]] + _corner_ids(asm, arc.corners_between(wz[q + 1], wz[q]),
                                                        np.array([o.origin_2d[q], o.end_2d[q], o.end_2d[q + 1]]),
                                                        np.array([o.origin_3d[q], o.end_3d[q], o.end_3d[q + 1]])) + [z_ids[q]]
             asm.add_face(ring, side, geo.index, "ruled", False, plane=(y_ids[q], z_ids[q], z_ids[q + 1]))
             continue
         src2 = np.array([o.origin_2d[q], o.origin_2d[q + 1], o.end_2d[q + 1], o.end_2d[q]])
         src3 = np.array([o.origin_3d[q], o.origin_3d[q + 1], o.end_3d[q + 1], o.end_3d[q]])
-        ring = [y_ids[q], y_ids[q + 1], z_ids[q + 1]] + corner_ids(
-            corners_between(wz[q + 1], wz[q]), src2, src3) + [z_ids[q]]
+        ring = [y_ids[q], y_ids[q + 1], z_ids[q + 1]] + _corner_ids(
+            asm, arc.corners_between(wz[q + 1], wz[q]), src2, src3) + [z_ids[q]]
         asm.add_face(ring, side, geo.index, "ruled", True, plane=(y_ids[q], y_ids[q + 1], z_ids[q]))
-    # end faces: from the outline end to the first (last) ruling
+
+
+def _add_end_faces(asm: _Assembly, geo: AddedGeometry, ids, z_ids, arc: _OutlineArc) -> None:
+    """The end faces: from the outline end to the first (last) outer ruling, flat on a
+    straight extension or a flat end, ruled where the crease is cut at the outline."""
+    o = geo.outer
+    n = len(geo.t)
+    side = "L" if geo.crease.side == "left" else "R"
+    wz = arc.ruling_ends
     ext_start, ext_end = geo.extension_vertices
     first_v, last_v = int(o.vertex[0]), int(o.vertex[-1])
     if geo.end_kind[0] != "cut":
@@ -407,7 +441,7 @@ def _add_crease(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> None:
     else:
         copies = [ids[0]] + list(ids[1:first_v])
         kind0 = "ruled"
-    ring = copies + [ids[first_v], z_ids[0]] + flat_ids(0, corners_between(wz[0], 0.0))
+    ring = copies + [ids[first_v], z_ids[0]] + _flat_ids(asm, geo, 0, arc.corners_between(wz[0], 0.0))
     asm.add_face(ring, side, geo.index, kind0, False, plane=(ids[first_v], z_ids[0]))
     if geo.end_kind[1] != "cut":
         copies = list(asm.add_vertices(geo.x2d[ext_end], geo.flat_position(1, geo.x2d[ext_end])))
@@ -415,10 +449,15 @@ def _add_crease(asm: _Assembly, geo: AddedGeometry, faces: list[int]) -> None:
     else:
         copies = list(ids[last_v + 1:n - 1]) + [ids[n - 1]]
         kind1 = "ruled"
-    ring = [ids[last_v]] + copies + flat_ids(1, corners_between(total, wz[-1])) + [z_ids[-1]]
+    ring = [ids[last_v]] + copies + _flat_ids(asm, geo, 1, arc.corners_between(arc.total, wz[-1])) + [z_ids[-1]]
     asm.add_face(ring, side, geo.index, kind1, False, plane=(ids[last_v], z_ids[-1]))
 
-    # crease segments: fold angle 2 alpha (negative for mountains), per path segment
+
+def _add_crease_segments(asm: _Assembly, geo: AddedGeometry) -> None:
+    """The crease's segments: fold angle 2 alpha (negative for mountains), per path segment."""
+    o = geo.outer
+    n = len(geo.t)
+    first_v, last_v = int(o.vertex[0]), int(o.vertex[-1])
     a_path = np.empty(n)
     a_path[o.vertex] = geo.alpha       # a knot vertex takes its right limit (alpha is continuous)
     known = np.zeros(n, dtype=bool)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from functools import cached_property
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -220,22 +221,25 @@ def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3, limit=None) -> dict:
                 r2=r2, r3=r3, u3=u3, k_geo=k_geo)
 
 
-def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, lift=None,
-                   others=None, flat_limit=None, field_path: str = "") -> AddedGeometry:
-    """Compute an added crease on its surface (8.1.2); ``index`` is its crease id.
+class _Crossings(NamedTuple):
+    """The spline's crossings with the rulings of its surface, in parameter order
+    (:func:`_surface_crossings`): ruling index ``i``, spline parameter ``t``, distance
+    ``s`` along the ruling, the extended curve and its tangent, the outline ends ``t0,
+    t1``, and whether the spline runs against the crease it lies on."""
 
-    ``lift(points_2d) -> points_3d`` places the two outline ends on the inner
-    surface (the sheet's mesh does this); without it they are placed in the
-    plane of the nearest crossed ruling, which is all a cost evaluation needs.
-    ``others = (a, b, crease)``: segments of the creases already on the sheet, which
-    the crease's path must not cross. ``flat_limit = (t, ratio)``: where the sheet is
-    flat (k sin(alpha) = 0) the outer rulings take ``2 tau / (k sin alpha) = ratio``
-    interpolated at the spline parameter (a motion's flat end: the limit along the
-    path); without it they continue the inner rulings.
-    """
-    fp = field_path or f"crease[{index}]"
-    control = np.asarray(crease.control_points, dtype=float)
-    spline = bspline(control)
+    i: np.ndarray
+    t: np.ndarray
+    s: np.ndarray
+    curve: Callable
+    tangent: Callable
+    t0: float
+    t1: float
+    backwards: bool
+
+
+def _surface_crossings(crease: AddedCrease, inner: Surface, paper, spline, fp: str) -> _Crossings:
+    """Step 2 of the module docstring: where the (extended) spline crosses the rulings of
+    its surface and the outline; refuses a path that leaves the surface or the sheet."""
     diag = float(np.hypot(*np.subtract(paper.bounds[2:], paper.bounds[:2])))
     reach = 2.0 * diag / max(float(np.linalg.norm(spline.derivative(1)(0.0))), 1e-9)
     reach_end = 2.0 * diag / max(float(np.linalg.norm(spline.derivative(1)(T_END))), 1e-9)
@@ -270,49 +274,46 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
         raise GeometryError(f"the crease leaves crease[{crease.on}]'s {crease.side} surface between"
                             f" its rulings at vertices {int(inner.vertex[i[gap]])} and"
                             f" {int(inner.vertex[i[gap + 1]])}", field=f"{fp}.points")
-    if step[0] < 0:  # run along the crease it lies on: reverse the spline
-        if flat_limit is not None:
-            flat_limit = (T_END - flat_limit[0][::-1], flat_limit[1][::-1])
-        return added_geometry(index, replace(crease, control_points=control[::-1].copy()), inner,
-                              paper, lift=lift, others=others, flat_limit=flat_limit,
-                              field_path=field_path)
-    x2d_r = curve(t)
-    x3d_r = inner.origin_3d[i] + s[:, None] * inner.direction_3d[i]
-    curved = (t >= 0.0) & (t <= T_END)
-    c = np.flatnonzero(curved)
-    if len(c) < 5:
-        raise GeometryError(f"only {len(c)} of the crease's ruling crossings lie on its spline;"
-                            " expected at least 5", field=f"{fp}.points")
+    return _Crossings(i, t, s, curve, tangent, t0, t1, bool(step[0] < 0))
 
+
+def _curved_frames(crease: AddedCrease, inner: Surface, spline, i, tc, x3c, flat_limit):
+    """Steps 3-5 at the crossings on the spline (parameters ``tc``, 3D points ``x3c``):
+    derivative fits by knot span and by piece of the inner surface between its fans, then
+    frames and parameters. Returns ``(frames, fans crossed)``."""
     # 3D derivatives in the spline parameter, by knot span (the third derivative jumps at
     # the knots t = 1, 2: there the outer ruling angle jumps and a fan of two rulings
     # from the knot's vertex closes the gap between them)
-    tc = t[c]
     span = np.clip(np.floor(tc), 0, T_END - 1).astype(np.int64)
     # nor across a fan of the inner surface (two rulings from one vertex: a knot of the
     # crease it lies on), where that surface's ruling direction jumps
     fans = np.flatnonzero(inner.vertex[:-1] == inner.vertex[1:])
-    piece = np.searchsorted(fans, i[c], side="left")
+    piece = np.searchsorted(fans, i, side="left")
     group = span * (len(fans) + 1) + piece
-    fans_crossed = int(np.sum((fans >= i[c].min()) & (fans < i[c].max())))
-    d1, d2, d3 = _local_derivatives(tc, x3d_r[c], order=3, width=5, group=group)
+    fans_crossed = int(np.sum((fans >= i.min()) & (fans < i.max())))
+    d1, d2, d3 = _local_derivatives(tc, x3c, order=3, width=5, group=group)
     limit = None if flat_limit is None else np.interp(tc, *flat_limit)
     fr = _crease_frame(crease.side, d1, d2, d3, spline.derivative(1)(tc), spline.derivative(2)(tc),
-                       inner.direction_2d[i[c]], inner.direction_3d[i[c]], limit)
+                       inner.direction_2d[i], inner.direction_3d[i], limit)
+    return fr, fans_crossed
+
+
+def _knot_frames(crease: AddedCrease, inner: Surface, spline, curve, i, tc, x3c, fp: str):
+    """Step 6: the two limits of the frame at each knot t = 1, 2 between the crossings.
+    Returns ``(on_knot, knot_data)``: ``{crossing: frames}`` for a crossing (almost) on a
+    knot, which carries the fan itself, and ``(t, 3D point, frames, interpolated inner
+    ruling)`` for a knot that gets a vertex of its own."""
     knots = [kn for kn in (1.0, 2.0) if tc[0] < kn < tc[-1]
              and np.sum(tc < kn) >= 3 and np.sum(tc > kn) >= 3]
-    on_knot = {}       # crossing (index into c) that lies on a knot
-    path2, path3, path_t, path_curved, path_ruling = [], [], [], [], []
-    rows = {key: [] for key in fr}
-    ruling_vertex = []
+    on_knot = {}       # crossing (index into the curved ones) that lies on a knot
     knot_data = []
     for kn in knots:
         left = np.flatnonzero(tc < kn)[-6:]
         right = np.flatnonzero(tc > kn)[:6]
         near = np.abs(tc - kn) <= _SNAP * (tc[right[0]] - tc[left[-1]])
         left, right = left[~near[left]][-5:], right[~near[right]][:5]
-        pl = _poly_at(tc[left], x3d_r[c][left], kn, 3)
-        pr = _poly_at(tc[right], x3d_r[c][right], kn, 3)
+        pl = _poly_at(tc[left], x3c[left], kn, 3)
+        pr = _poly_at(tc[right], x3c[right], kn, 3)
         local = tc[right[0]] - tc[left[-1]]
         at = np.flatnonzero(np.abs(tc - kn) <= _SNAP * local)
         if len(at):
@@ -320,18 +321,17 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
             # knot vertex microns from a crossing would leave the next crease on this
             # surface two rulings microns apart, and an ill-conditioned fit
             q = int(at[0])
-            pl = _poly_at(tc[left], x3d_r[c][left], float(tc[q]), 3)
-            pr = _poly_at(tc[right], x3d_r[c][right], float(tc[q]), 3)
+            pl = _poly_at(tc[left], x3c[left], float(tc[q]), 3)
+            pr = _poly_at(tc[right], x3c[right], float(tc[q]), 3)
             kn = float(tc[q])
-            two = lambda a, b: np.vstack([a, b])  # noqa: E731
             on_knot[q] = _crease_frame(
-                crease.side, two(pl[1], pr[1]), two(pl[2], pr[2]), two(pl[3], pr[3]),
+                crease.side, _two(pl[1], pr[1]), _two(pl[2], pr[2]), _two(pl[3], pr[3]),
                 spline.derivative(1)(np.array([kn, kn])), spline.derivative(2)(np.array([kn, kn])),
-                two(inner.direction_2d[i[c][q]], inner.direction_2d[i[c][q]]),
-                two(inner.direction_3d[i[c][q]], inner.direction_3d[i[c][q]]))
+                _two(inner.direction_2d[i[q]], inner.direction_2d[i[q]]),
+                _two(inner.direction_3d[i[q]], inner.direction_3d[i[q]]))
             continue
         k2 = curve(np.array([kn]))[0]
-        interp = _interpolated_ruling(inner, int(i[c][left[-1]]), k2)
+        interp = _interpolated_ruling(inner, int(i[left[-1]]), k2)
         if interp is None:  # cannot happen for a knot between two crossed rulings
             raise GeometryError("a knot of the crease lies off its surface", field=f"{fp}.points")
         # the knot on the smooth lifted curve (the interpolated ruling's own point is off it
@@ -346,7 +346,34 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
                              np.vstack([pl[3], pr[3]]), c1, c2, np.vstack([in2, in2]),
                              np.vstack([in3, in3]))
         knot_data.append((kn, pos, both, interp))
-    # merge crossings and knots in parameter order
+    return on_knot, knot_data
+
+
+def _two(a, b):
+    return np.vstack([a, b])
+
+
+class _Path(NamedTuple):
+    """The path vertices between the two outline ends, in parameter order (crossings and
+    knot vertices), and the frames per outer ruling (two at a knot)."""
+
+    x2d: np.ndarray
+    x3d: np.ndarray
+    t: list
+    curved: list
+    ruling: list
+    frames: dict
+    ruling_vertex: np.ndarray     # path index (outline start = 0) of each outer ruling
+    interpolated: list
+
+
+def _merge_path(cr: _Crossings, curved, c, x2d_r, x3d_r, fr: dict, on_knot: dict,
+                knot_data: list) -> _Path:
+    """Crossings and knot vertices merged in parameter order, with their frames."""
+    i, t, curve = cr.i, cr.t, cr.curve
+    path2, path3, path_t, path_curved, path_ruling = [], [], [], [], []
+    rows = {key: [] for key in fr}
+    ruling_vertex = []
     events = [(float(tt), "x", j) for j, tt in enumerate(t)] + [(kd[0], "k", q) for q, kd in enumerate(knot_data)]
     interpolated = []
     events.sort(key=lambda e: e[0])
@@ -375,19 +402,16 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
                 for key in fr:
                     rows[key].append(both[key][side_k])
                 ruling_vertex.append(vertex)
-    fr = {key: np.array(v) for key, v in rows.items()}
-    ruling_vertex = np.array(ruling_vertex)
-    path2, path3 = np.array(path2), np.array(path3)
-    origin2, origin3 = path2[ruling_vertex - 1], path3[ruling_vertex - 1]
-    length, param = paper.cast(origin2, fr["r2"])
-    if not np.all(np.isfinite(length)):
-        raise GeometryError("an outer ruling finds no outline to end on", field=fp)
-    tau_in = np.interp(np.array(path_t)[ruling_vertex - 1], t, inner.tau[i])
-    outer = Surface(crease=index, side=crease.side, origin_2d=origin2, origin_3d=origin3,
-                    direction_2d=fr["r2"], direction_3d=fr["r3"], length=length, tau=fr["tau"],
-                    vertex=ruling_vertex)
+    return _Path(np.array(path2), np.array(path3), path_t, path_curved, path_ruling,
+                 {key: np.array(v) for key, v in rows.items()}, np.array(ruling_vertex), interpolated)
 
-    # outline ends and the whole path
+
+def _ends(crease: AddedCrease, inner: Surface, paper, cr: _Crossings, c, tc, x2d_r, x3d_r,
+          n_path: int, lift, others, fp: str):
+    """The two outline ends: their 2D and 3D points, kinds ("cut", "extension", "flat"),
+    the interpolated inner rulings to them and their outline parameters; refuses a path
+    that crosses another crease or leaves its surface."""
+    i, curve, t0, t1 = cr.i, cr.curve, cr.t0, cr.t1
     ends2 = curve(np.array([t0, t1]))
     if others is not None:
         path = np.vstack([ends2[0], curve(np.linspace(t0, t1, 400)[1:-1]), ends2[1]])
@@ -407,8 +431,8 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
                            _near_plane(inner, i[-1], x2d_r[-1], x3d_r[-1], ends2[1])])
     # an end between two rulings sits on the ruling interpolated through it, so the faces
     # beside it stay ruled quads (a lift onto the face would bend it by the face's sag)
-    n_path = len(path2) + 2
     kinds = ["extension" if t0 < 0.0 else "cut", "extension" if t1 > T_END else "cut"]
+    interpolated = []
     for end, (pi, lower) in enumerate(((0, int(i[0]) - 1), (n_path - 1, int(i[-1])))):
         interp = _interpolated_ruling(inner, lower, ends2[end])
         if interp is not None:
@@ -425,21 +449,73 @@ def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, li
             near = np.arange(5) if end == 0 else np.arange(len(c) - 5, len(c))
             ends3[end] = _poly_at(tc[near], x3d_r[c][near], (t0, t1)[end], 0)[0]
     sp, ep = outline_param(paper, ends2)
-    maps = []
-    for j in (0, -1):
-        maps.append((origin2[j], origin3[j], np.vstack([fr["T2d"][j], (1.0 if crease.side == "right" else -1.0) * fr["N2d"][j]]),
-                     np.vstack([fr["T"][j], fr["u3"][j]])))
+    return ends2, ends3, (kinds[0], kinds[1]), interpolated, (float(sp), float(ep))
+
+
+def added_geometry(index: int, crease: AddedCrease, inner: Surface, paper, *, lift=None,
+                   others=None, flat_limit=None, field_path: str = "") -> AddedGeometry:
+    """Compute an added crease on its surface (8.1.2); ``index`` is its crease id.
+
+    ``lift(points_2d) -> points_3d`` places the two outline ends on the inner
+    surface (the sheet's mesh does this); without it they are placed in the
+    plane of the nearest crossed ruling, which is all a cost evaluation needs.
+    ``others = (a, b, crease)``: segments of the creases already on the sheet, which
+    the crease's path must not cross. ``flat_limit = (t, ratio)``: where the sheet is
+    flat (k sin(alpha) = 0) the outer rulings take ``2 tau / (k sin alpha) = ratio``
+    interpolated at the spline parameter (a motion's flat end: the limit along the
+    path); without it they continue the inner rulings.
+
+    The steps of the module docstring: the crossings (:func:`_surface_crossings`),
+    frames at them (:func:`_curved_frames`) and at the knots (:func:`_knot_frames`),
+    the path in parameter order (:func:`_merge_path`), the outer rulings cast to the
+    outline, and the ends (:func:`_ends`).
+    """
+    fp = field_path or f"crease[{index}]"
+    control = np.asarray(crease.control_points, dtype=float)
+    spline = bspline(control)
+    cr = _surface_crossings(crease, inner, paper, spline, fp)
+    if cr.backwards:  # run along the crease it lies on: reverse the spline
+        if flat_limit is not None:
+            flat_limit = (T_END - flat_limit[0][::-1], flat_limit[1][::-1])
+        return added_geometry(index, replace(crease, control_points=control[::-1].copy()), inner,
+                              paper, lift=lift, others=others, flat_limit=flat_limit,
+                              field_path=field_path)
+    i, t, s = cr.i, cr.t, cr.s
+    x2d_r = cr.curve(t)
+    x3d_r = inner.origin_3d[i] + s[:, None] * inner.direction_3d[i]
+    curved = (t >= 0.0) & (t <= T_END)
+    c = np.flatnonzero(curved)
+    if len(c) < 5:
+        raise GeometryError(f"only {len(c)} of the crease's ruling crossings lie on its spline;"
+                            " expected at least 5", field=f"{fp}.points")
+    tc = t[c]
+    fr, fans_crossed = _curved_frames(crease, inner, spline, i[c], tc, x3d_r[c], flat_limit)
+    on_knot, knot_data = _knot_frames(crease, inner, spline, cr.curve, i[c], tc, x3d_r[c], fp)
+    path = _merge_path(cr, curved, c, x2d_r, x3d_r, fr, on_knot, knot_data)
+    fr, ruling_vertex = path.frames, path.ruling_vertex
+    origin2, origin3 = path.x2d[ruling_vertex - 1], path.x3d[ruling_vertex - 1]
+    length, param = paper.cast(origin2, fr["r2"])
+    if not np.all(np.isfinite(length)):
+        raise GeometryError("an outer ruling finds no outline to end on", field=fp)
+    tau_in = np.interp(np.array(path.t)[ruling_vertex - 1], t, inner.tau[i])
+    outer = Surface(crease=index, side=crease.side, origin_2d=origin2, origin_3d=origin3,
+                    direction_2d=fr["r2"], direction_3d=fr["r3"], length=length, tau=fr["tau"],
+                    vertex=ruling_vertex)
+    ends2, ends3, kinds, end_rulings, end_param = _ends(
+        crease, inner, paper, cr, c, tc, x2d_r, x3d_r, len(path.x2d) + 2, lift, others, fp)
+    out = 1.0 if crease.side == "right" else -1.0
+    maps = tuple((origin2[j], origin3[j], np.vstack([fr["T2d"][j], out * fr["N2d"][j]]),
+                  np.vstack([fr["T"][j], fr["u3"][j]])) for j in (0, -1))
     geo = AddedGeometry(
         index=index, crease=crease, inner=inner, control_points=control,
-        t=np.r_[t0, path_t, t1], x2d=np.vstack([ends2[0], path2, ends2[1]]),
-        x3d=np.vstack([ends3[0], path3, ends3[1]]), curved=np.r_[False, path_curved, False],
-        ruling=np.r_[-1, path_ruling, -1], T2d=fr["T2d"], N2d=fr["N2d"], T=fr["T"], N=fr["N"],
+        t=np.r_[cr.t0, path.t, cr.t1], x2d=np.vstack([ends2[0], path.x2d, ends2[1]]),
+        x3d=np.vstack([ends3[0], path.x3d, ends3[1]]), curved=np.r_[False, path.curved, False],
+        ruling=np.r_[-1, path.ruling, -1], T2d=fr["T2d"], N2d=fr["N2d"], T=fr["T"], N=fr["N"],
         B=fr["B"], k2d=fr["k2d"], k=fr["k"], tau=fr["tau"], alpha=fr["alpha"],
         beta_in=fr["beta_in"], beta_out=fr["beta_out"], undefined=fr["undefined"], outer=outer,
-        outer_param=param, end_kind=(kinds[0], kinds[1]),
-        end_param=(float(sp), float(ep)), flat_maps=tuple(maps),
+        outer_param=param, end_kind=kinds, end_param=end_param, flat_maps=maps,
         geodesic_error=float(np.abs(fr["k_geo"] - fr["k2d"]).max()), tau_inner=tau_in,
-        interpolated=tuple(sorted(interpolated)), fans_crossed=fans_crossed)
+        interpolated=tuple(sorted(path.interpolated + end_rulings)), fans_crossed=fans_crossed)
     if crease.assignment is not None and crease.assignment != geo.assignment:
         raise GeometryError(
             f"on this surface the crease folds as a {geo.assignment} (alpha from"

@@ -73,6 +73,74 @@ def try_move(crease: AddedCrease, inner: Surface, paper, *, point: int, delta, c
     return crease, False
 
 
+#: the eight directions the local search tries for each control point (unit vectors)
+_DIRECTIONS = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
+                       dtype=float)
+_DIRECTIONS[4:] /= math.sqrt(2.0)
+#: the local search halves its step down to this fraction of the first one
+_FINEST_STEP = 1 / 64
+#: the first step of the local search, as a fraction of the control points' extent
+_FIRST_STEP = 0.02
+
+
+class _Evaluations:
+    """The cost evaluations of one optimisation: counted, with progress now and then."""
+
+    def __init__(self, values, progress, limit: int) -> None:
+        self.values, self.progress, self.limit, self.count = values, progress, limit, 0
+
+    def __call__(self, cp):
+        self.count += 1
+        if self.progress is not None and self.count % 50 == 0:
+            self.progress(self.count)
+        return self.values(cp)
+
+    @property
+    def spent(self) -> bool:
+        return self.count >= self.limit
+
+
+def _local_search(cp, best, objective, evals: _Evaluations, step: float):
+    """The thesis's search: each control point in turn tried at ``step`` in eight
+    directions, the best move that lowers the objective kept; the step halved when a
+    pass finds none, down to :data:`_FINEST_STEP` of the first."""
+    h = step
+    while h >= step * _FINEST_STEP and not evals.spent and best > 0:
+        improved = False
+        for k in range(N_CONTROL):
+            trials = []
+            for d in _DIRECTIONS:
+                c2 = cp.copy()
+                c2[k] += h * d
+                trials.append((objective(c2), c2))
+                if evals.spent:
+                    break
+            value, c2 = min(trials, key=lambda x: x[0])
+            if value < best:
+                best, cp, improved = value, c2, True
+            if evals.spent:
+                break
+        if not improved:
+            h /= 2
+    return cp, best
+
+
+def _scipy_search(cp, best, objective, evals: _Evaluations, step: float, method: str):
+    """A scipy.optimize.minimize method on all twelve coordinates; its result is kept
+    only where it is no worse than ``best``."""
+    def f(x):
+        v = objective(x.reshape(N_CONTROL, 2))
+        return v if math.isfinite(v) else 1e30
+
+    left = max(1, evals.limit - evals.count)
+    options = ({"maxfev": left, "xatol": step * _FINEST_STEP, "fatol": 0.0}
+               if method == "Nelder-Mead" else {"maxfev": left})
+    res = minimize(f, cp.ravel(), method=method, options=options)
+    x = res.x.reshape(N_CONTROL, 2)
+    v = objective(x)
+    return (x, v) if v <= best else (cp, best)
+
+
 def optimize(crease: AddedCrease, inner: Surface, paper, *, cost: str = "crossing",
              then: str | None = None, method: str = "local", step: float | None = None,
              max_evaluations: int = 4000, index: int = 1, progress=None) -> Optimisation:
@@ -82,31 +150,25 @@ def optimize(crease: AddedCrease, inner: Surface, paper, *, cost: str = "crossin
     A move is admissible only where the crease can be built, keeps one fold direction
     (alpha does not change sign) and folds less than 85 degrees.
 
-    ``method="local"`` is the thesis's search: each control point in turn is tried at
-    ``step`` in eight directions and the best move that lowers the cost is kept; when a
-    pass over all points finds none the step is halved, down to 1/64 of the first.
-    ``method`` may also name a scipy.optimize.minimize method (e.g. "Nelder-Mead",
-    "Powell") working on all twelve coordinates. ``progress(evaluations)`` is called
-    now and then.
+    ``method="local"`` is the thesis's search (:func:`_local_search`): each control point
+    in turn is tried at ``step`` in eight directions and the best move that lowers the
+    cost is kept; when a pass over all points finds none the step is halved, down to 1/64
+    of the first. ``method`` may also name a scipy.optimize.minimize method (e.g.
+    "Nelder-Mead", "Powell") working on all twelve coordinates. ``progress(evaluations)``
+    is called now and then.
     """
     for name in (cost, then):
         if name is not None and name not in COSTS:
             raise GeometryError(f"expected one of {', '.join(COSTS)}, got {name!r}", field="optimize.cost")
-    count = [0]
     base = replace(crease, assignment=None, optimize=None)
-
-    def values(cp):
-        count[0] += 1
-        if progress is not None and count[0] % 50 == 0:
-            progress(count[0])
-        return _costs_of(replace(base, control_points=cp), inner, paper, index,
-                         (cost,) + ((then,) if then else ()))
-
+    names = (cost,) + ((then,) if then else ())
+    evals = _Evaluations(lambda cp: _costs_of(replace(base, control_points=cp), inner, paper, index, names),
+                         progress, max_evaluations)
     if step is None:
         span = np.ptp(base.control_points, axis=0).max()
-        step = 0.02 * float(span)
+        step = _FIRST_STEP * float(span)
     start = np.array(base.control_points)
-    first = values(start)
+    first = evals(start)
     if not math.isfinite(first[0]):
         raise GeometryError("the crease cannot be built as given, so it cannot be optimised",
                             field="optimize")
@@ -114,52 +176,22 @@ def optimize(crease: AddedCrease, inner: Surface, paper, *, cost: str = "crossin
     def search(cp, objective):
         best = objective(cp)
         if method == "local":
-            h = step
-            dirs = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
-                            dtype=float)
-            dirs[4:] /= math.sqrt(2.0)
-            while h >= step / 64 and count[0] < max_evaluations and best > 0:
-                improved = False
-                for k in range(N_CONTROL):
-                    trials = []
-                    for d in dirs:
-                        c2 = cp.copy()
-                        c2[k] += h * d
-                        trials.append((objective(c2), c2))
-                        if count[0] >= max_evaluations:
-                            break
-                    value, c2 = min(trials, key=lambda x: x[0])
-                    if value < best:
-                        best, cp, improved = value, c2, True
-                    if count[0] >= max_evaluations:
-                        break
-                if not improved:
-                    h /= 2
-            return cp, best
-        def f(x):
-            v = objective(x.reshape(N_CONTROL, 2))
-            return v if math.isfinite(v) else 1e30
+            return _local_search(cp, best, objective, evals, step)
+        return _scipy_search(cp, best, objective, evals, step, method)
 
-        res = minimize(f, cp.ravel(), method=method,
-                       options={"maxfev": max(1, max_evaluations - count[0]), "xatol": step / 64,
-                                "fatol": 0.0} if method == "Nelder-Mead" else {"maxfev": max(1, max_evaluations - count[0])})
-        x = res.x.reshape(N_CONTROL, 2)
-        v = objective(x)
-        return (x, v) if v <= best else (cp, best)
-
-    cp, after = search(start, lambda c: values(c)[0])
+    cp, after = search(start, lambda c: evals(c)[0])
     then_before = first[1] if then else None
     then_after = None
     if then:
         bound = after
 
         def second(c):
-            a, b = values(c)
+            a, b = evals(c)
             return b if a <= bound + 1e-12 else math.inf
 
         cp, then_after = search(cp, second)
-        after = values(cp)[0]
+        after = evals(cp)[0]
     return Optimisation(cost=cost, then=then, method=method, before=float(first[0]), after=float(after),
                         then_before=None if then_before is None else float(then_before),
                         then_after=None if then_after is None else float(then_after),
-                        evaluations=count[0], control_points=cp)
+                        evaluations=evals.count, control_points=cp)

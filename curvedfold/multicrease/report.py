@@ -81,29 +81,22 @@ class SheetReport(DevelopabilityReport):
         return "\n".join(lines)
 
 
-def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
-    mesh, geos, opts, paths = sheet._built
-    primary = sheet.primary
-    base = primary.report(tolerance=tol)
-    ang = angle_sum_errors(mesh)
-    ang_all = np.zeros(len(mesh.vertices_2d))
-    ang_all[mesh.vertex_interior] = ang
-    flat = face_flatness(mesh)
-    iso = face_isometry(mesh)
-    between = mesh.face_between_rulings
+def _mean_max(v, m):
+    return (float(v[m].mean()), float(v[m].max())) if np.any(m) else (0.0, 0.0)
 
-    def mean_max(v, m):
-        return (float(v[m].mean()), float(v[m].max())) if np.any(m) else (0.0, 0.0)
 
-    def flatness_figures(inside, outside) -> dict:
-        (ia, im), (oa, om) = mean_max(flat, inside), mean_max(flat, outside)
-        return {"flatness_inside_avg": ia, "flatness_inside_max": im,
-                "flatness_outside_avg": oa, "flatness_outside_max": om}
+def _flatness_figures(flat, inside, outside) -> dict:
+    (ia, im), (oa, om) = _mean_max(flat, inside), _mean_max(flat, outside)
+    return {"flatness_inside_avg": ia, "flatness_inside_max": im,
+            "flatness_outside_avg": oa, "flatness_outside_max": om}
 
+
+def _crossing_figures(primary, geos) -> tuple[dict, dict]:
+    """Crossing pairs and Cost_A (7.1) of every surface of the sheet, its rulings ending
+    at the next crease on it: ``({(crease, side): pairs}, {(crease, side): mm^2})``."""
     surfaces = _primary_surfaces(primary)
     for g in geos:
         surfaces[(g.index, g.crease.side)] = g.outer
-    # rulings end at the next crease on their surface
     clipped = {}
     for key, srf in surfaces.items():
         length = np.array(srf.length)
@@ -115,49 +108,76 @@ def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
         clipped[key] = replace(srf, length=length)
     crossings = {key: len(crossing_pairs(s)) for key, s in clipped.items()}
     areas = {key: _surface_cost_a(s) for key, s in clipped.items()}
+    return crossings, areas
 
-    creases = []
+
+def _primary_entry(sheet, mesh, paths, ang_all, flat, base, crossings, areas) -> dict:
+    """The per-crease entry of the primary crease (crease 0)."""
+    between = mesh.face_between_rulings
     c0 = sheet.model.crease
     p0 = paths.get(0, np.zeros(0, dtype=int))
     p0 = p0[mesh.vertex_interior[p0]] if len(p0) else p0
     a0 = np.degrees(np.abs(ang_all[p0])) if len(p0) else np.zeros(1)
-    creases.append({
+    return {
         "crease": 0, "on": None, "side": None, "assignment": c0.assignment,
         "alpha_min_deg": base.alpha_min_deg, "alpha_max_deg": base.alpha_max_deg,
         "angle_sum_avg_deg": float(a0.mean()), "angle_sum_max_deg": float(a0.max()),
-        **flatness_figures(between & (mesh.face_crease == 0) & (mesh.face_side == "L"),
-                           between & (mesh.face_crease == 0) & (mesh.face_side == "R")),
+        **_flatness_figures(flat, between & (mesh.face_crease == 0) & (mesh.face_side == "L"),
+                            between & (mesh.face_crease == 0) & (mesh.face_side == "R")),
         "crossings": crossings[(0, "left")] + crossings[(0, "right")],
         "crossing_area": areas[(0, "left")] + areas[(0, "right")],
         "cost_tau": None, "cost_beta_deg": None, "undefined_rulings": base.undefined_rulings,
         "ends": ["primary", "primary"], "gaps": [0.0, 0.0], "geodesic_error": 0.0,
-        "optimisation": None, "samples": int(c0.samples)})
-    for g, opt in zip(geos, opts):
-        pj = paths[g.index]
-        pin = pj[mesh.vertex_interior[pj]]
-        aj = np.degrees(np.abs(ang_all[pin])) if len(pin) else np.zeros(1)
-        on_path = np.zeros(len(mesh.vertices_2d), dtype=bool)
-        on_path[pj] = True
-        touches = np.add.reduceat(on_path[mesh.face_indices], mesh.face_offsets[:-1]) >= 2
-        inner_letter = "L" if g.crease.side == "left" else "R"
-        inside = between & touches & (mesh.face_crease == g.crease.on) & (mesh.face_side == inner_letter)
-        outside = between & (mesh.face_crease == g.index)
-        key = (g.index, g.crease.side)
-        creases.append({
-            "crease": g.index, "on": int(g.crease.on), "side": g.crease.side,
-            "assignment": g.assignment,
-            "alpha_min_deg": float(np.degrees(g.alpha.min())), "alpha_max_deg": float(np.degrees(g.alpha.max())),
-            "angle_sum_avg_deg": float(aj.mean()), "angle_sum_max_deg": float(aj.max()),
-            **flatness_figures(inside, outside),
-            "crossings": crossings[key], "crossing_area": areas[key],
-            "cost_tau": cost_tau(g), "cost_beta_deg": float(np.degrees(cost_beta(g))),
-            "undefined_rulings": int(g.undefined.sum()), "ends": list(g.end_kind),
-            "gaps": list(g.gaps), "geodesic_error": g.geodesic_error,
-            "optimisation": None if opt is None else opt.to_dict(), "samples": int(g.curved.sum()),
-            "fans_crossed": g.fans_crossed})
-    fl_avg, fl_max = mean_max(flat, between)
-    l_avg, l_max = mean_max(flat, between & (mesh.face_side == "L"))
-    r_avg, r_max = mean_max(flat, between & (mesh.face_side == "R"))
+        "optimisation": None, "samples": int(c0.samples)}
+
+
+def _added_entry(g, opt, mesh, paths, ang_all, flat, crossings, areas) -> dict:
+    """The per-crease entry of an added crease (Tables 8-1, 8-2)."""
+    between = mesh.face_between_rulings
+    pj = paths[g.index]
+    pin = pj[mesh.vertex_interior[pj]]
+    aj = np.degrees(np.abs(ang_all[pin])) if len(pin) else np.zeros(1)
+    on_path = np.zeros(len(mesh.vertices_2d), dtype=bool)
+    on_path[pj] = True
+    touches = np.add.reduceat(on_path[mesh.face_indices], mesh.face_offsets[:-1]) >= 2
+    inner_letter = "L" if g.crease.side == "left" else "R"
+    inside = between & touches & (mesh.face_crease == g.crease.on) & (mesh.face_side == inner_letter)
+    outside = between & (mesh.face_crease == g.index)
+    key = (g.index, g.crease.side)
+    return {
+        "crease": g.index, "on": int(g.crease.on), "side": g.crease.side,
+        "assignment": g.assignment,
+        "alpha_min_deg": float(np.degrees(g.alpha.min())), "alpha_max_deg": float(np.degrees(g.alpha.max())),
+        "angle_sum_avg_deg": float(aj.mean()), "angle_sum_max_deg": float(aj.max()),
+        **_flatness_figures(flat, inside, outside),
+        "crossings": crossings[key], "crossing_area": areas[key],
+        "cost_tau": cost_tau(g), "cost_beta_deg": float(np.degrees(cost_beta(g))),
+        "undefined_rulings": int(g.undefined.sum()), "ends": list(g.end_kind),
+        "gaps": list(g.gaps), "geodesic_error": g.geodesic_error,
+        "optimisation": None if opt is None else opt.to_dict(), "samples": int(g.curved.sum()),
+        "fans_crossed": g.fans_crossed}
+
+
+def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
+    """The whole sheet's report: the core's figures over its mesh, and one entry per crease
+    (:func:`_primary_entry`, :func:`_added_entry`)."""
+    mesh, geos, opts, paths = sheet._built
+    primary = sheet.primary
+    base = primary.report(tolerance=tol)
+    ang = angle_sum_errors(mesh)
+    ang_all = np.zeros(len(mesh.vertices_2d))
+    ang_all[mesh.vertex_interior] = ang
+    flat = face_flatness(mesh)
+    iso = face_isometry(mesh)
+    between = mesh.face_between_rulings
+    crossings, areas = _crossing_figures(primary, geos)
+    creases = [_primary_entry(sheet, mesh, paths, ang_all, flat, base, crossings, areas)]
+    creases += [_added_entry(g, opt, mesh, paths, ang_all, flat, crossings, areas)
+                for g, opt in zip(geos, opts)]
+    c0 = sheet.model.crease
+    fl_avg, fl_max = _mean_max(flat, between)
+    l_avg, l_max = _mean_max(flat, between & (mesh.face_side == "L"))
+    r_avg, r_max = _mean_max(flat, between & (mesh.face_side == "R"))
     n_coll = None
     if collisions:
         n_coll = int(len(self_intersections(mesh)))
