@@ -1,7 +1,8 @@
 """Self-collision: faces of a folded mesh that pass through each other (thesis 10.2).
 
-Broad phase: axis-aligned boxes of the mesh's triangles, sort and sweep along
-the axis of largest extent, then the other two axes. Narrow phase: the
+Broad phase: axis-aligned boxes of the mesh's triangles, sort and sweep
+(:func:`curvedfold.broadphase.box_pairs`, chunked: memory linear in the mesh
+whatever the number of candidate pairs). Narrow phase: the
 separating-axis test for two triangles, vectorised over the candidate pairs,
 with the two normals, the nine edge-edge cross products and the six in-plane
 edge normals as axes (the last make coplanar and nearly coplanar pairs exact).
@@ -14,28 +15,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .broadphase import box_pairs
 from .geometry import cross
 from .mesh import Mesh
 
-__all__ = ["triangle_pairs_overlapping", "self_intersections"]
-
-
-def _candidate_pairs(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Index pairs (i < j) of boxes (M, 3) that overlap on every axis."""
-    m = len(lo)
-    if m < 2:
-        return np.zeros((0, 2), dtype=np.int64)
-    axis = int(np.argmax(hi.max(0) - lo.min(0)))
-    order = np.argsort(lo[:, axis], kind="stable")
-    lo_s, hi_s = lo[order], hi[order]
-    end = np.searchsorted(lo_s[:, axis], hi_s[:, axis], side="right")  # boxes starting before i ends
-    count = np.maximum(end - np.arange(m) - 1, 0)
-    first = np.repeat(np.arange(m), count)
-    offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-    second = first + 1 + offset
-    ok = np.all((lo_s[second] <= hi_s[first]) & (lo_s[first] <= hi_s[second]), axis=1)
-    pairs = np.stack([order[first[ok]], order[second[ok]]], axis=1)
-    return np.sort(pairs, axis=1)
+__all__ = ["triangle_pairs_overlapping", "self_intersections", "box_pairs", "neighbour_face_keys"]
 
 
 def _span(axis: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -80,29 +64,59 @@ def triangle_pairs_overlapping(a: np.ndarray, b: np.ndarray, *, tol: float) -> n
     return hit
 
 
-def self_intersections(mesh: Mesh, *, tol: float = 1e-9) -> np.ndarray:
+def neighbour_face_keys(mesh: Mesh) -> np.ndarray:
+    """Sorted keys ``f * F + g`` (f < g) of the face pairs of ``mesh`` that share a vertex, (K,).
+
+    Built per vertex from the faces around it, so memory is the number of such pairs
+    (about 10 per face in a strip mesh), not faces times vertices.
+    """
+    n_faces = mesh.n_faces
+    face = np.repeat(np.arange(n_faces, dtype=np.int64), mesh.face_sizes)
+    vertex = np.asarray(mesh.face_indices, dtype=np.int64)
+    order = np.lexsort((face, vertex))
+    v_s, f_s = vertex[order], face[order]
+    group_end = np.searchsorted(v_s, v_s, side="right")
+    count = group_end - np.arange(len(v_s)) - 1
+    n = int(count.sum())
+    first = np.repeat(np.arange(len(v_s)), count)
+    second = first + 1 + (np.arange(n) - np.repeat(np.cumsum(count) - count, count))
+    a, b = f_s[first], f_s[second]
+    keep = a != b
+    a, b = a[keep], b[keep]
+    return np.unique(np.minimum(a, b) * n_faces + np.maximum(a, b))
+
+
+def _in_sorted(keys: np.ndarray, table: np.ndarray) -> np.ndarray:
+    if len(table) == 0:
+        return np.zeros(len(keys), dtype=bool)
+    at = np.minimum(np.searchsorted(table, keys), len(table) - 1)
+    return table[at] == keys
+
+
+def self_intersections(mesh: Mesh, *, tol: float = 1e-9, chunk: int | None = None) -> np.ndarray:
     """Face pairs ``(f, g)``, f < g, of ``mesh`` whose 3D faces pass through each other, (K, 2).
 
-    ``tol`` (mm) is how deep two faces must interpenetrate to count.
+    ``tol`` (mm) is how deep two faces must interpenetrate to count. Candidate triangle
+    pairs come from :func:`box_pairs` ``chunk`` at a time; faces sharing a vertex
+    (:func:`neighbour_face_keys`) and two triangles of one face are never tested.
     """
     tri = mesh.triangles
-    owner = mesh.triangle_face
+    owner = np.asarray(mesh.triangle_face, dtype=np.int64)
     p = mesh.vertices_3d[tri]                                     # (T, 3, 3)
-    pairs = _candidate_pairs(p.min(axis=1) - tol, p.max(axis=1) + tol)
-    pairs = pairs[owner[pairs[:, 0]] != owner[pairs[:, 1]]]
-    if len(pairs) == 0:
+    n_faces = mesh.n_faces
+    neighbours = neighbour_face_keys(mesh)
+    found = []
+    kw = {} if chunk is None else {"chunk": chunk}
+    for pairs in box_pairs(p.min(axis=1) - tol, p.max(axis=1) + tol, **kw):
+        fa, fb = owner[pairs[:, 0]], owner[pairs[:, 1]]
+        keys = np.minimum(fa, fb) * n_faces + np.maximum(fa, fb)
+        test = (fa != fb) & ~_in_sorted(keys, neighbours)
+        if not test.any():
+            continue
+        pairs, keys = pairs[test], keys[test]
+        hit = triangle_pairs_overlapping(p[pairs[:, 0]], p[pairs[:, 1]], tol=tol)
+        found.append(np.unique(keys[hit]))
+    if not found:
         return np.zeros((0, 2), dtype=np.int64)
-    # faces sharing a vertex are neighbours: drop those pairs
-    n_v = len(mesh.vertices_3d)
-    sizes = mesh.face_sizes
-    face_of = np.repeat(np.arange(mesh.n_faces), sizes)
-    incidence = np.zeros((mesh.n_faces, n_v), dtype=bool)
-    incidence[face_of, mesh.face_indices] = True
-    fa, fb = owner[pairs[:, 0]], owner[pairs[:, 1]]
-    shared = np.any(incidence[fa] & incidence[fb], axis=1)
-    pairs = pairs[~shared]
-    if len(pairs) == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    hit = triangle_pairs_overlapping(p[pairs[:, 0]], p[pairs[:, 1]], tol=tol)
-    faces = np.sort(np.stack([owner[pairs[hit, 0]], owner[pairs[hit, 1]]], axis=1), axis=1)
-    return np.unique(faces, axis=0) if len(faces) else faces.astype(np.int64)
+    keys = np.unique(np.concatenate(found))
+    return np.stack([keys // n_faces, keys % n_faces], axis=1).astype(np.int64)

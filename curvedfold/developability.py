@@ -25,6 +25,7 @@ import numpy as np
 
 from .geometry import cross
 from .mesh import Mesh
+from .segments import cross2, intersection_params
 from .strips import Strips
 
 __all__ = [
@@ -145,20 +146,12 @@ def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
     o0, o1 = P2[..., None, :-1, :], P2[..., None, 1:, :]
     y0, y1 = Q2[..., :-1, :], Q2[..., 1:, :]
     d0, d1 = y0 - o0, y1 - o1
-
-    def cr(a, b):
-        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-    den = cr(d0, d1)
-    w = o1 - o0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = cr(w, d1) / den
-        u = cr(w, d0) / den
+    t, u, den = intersection_params(o0, d0, o1, d1)
     p = np.arange(st.n_path - 1)
     spokes = (p > st.a[..., None]) & (p + 1 < st.b[..., None] + 2)  # both are rulings
     hit = spokes[..., None, :] & (np.abs(den) > 1e-300) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
     i = o0 + np.where(hit, t, 0.0)[..., None] * d0
-    area = 0.5 * np.abs(cr(y0 - i, y1 - i))
+    area = 0.5 * np.abs(cross2(y0 - i, y1 - i))
     return np.where(hit, area, 0.0).sum(axis=(-2, -1))
 
 

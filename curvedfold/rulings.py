@@ -22,6 +22,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .segments import segment_crossings  # the one 2D segment-intersection kernel (re-exported)
+
 __all__ = [
     "ruling_angles",
     "angles_from_cotangent",
@@ -30,6 +32,7 @@ __all__ = [
     "Ruling",
     "segment_crossings",
 ]
+
 
 def ruling_angles(k, tau, alpha, dalpha) -> tuple[np.ndarray, np.ndarray]:
     """beta_L, beta_R in (0, pi) from (2.8), (2.9); arrays broadcast, shape (...).
@@ -103,25 +106,3 @@ class Ruling:
         idx = np.flatnonzero(self.inside)
         pairs = segment_crossings(self.origin_2d[idx], self.end_2d[idx])
         return idx[pairs]
-
-
-def segment_crossings(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-9) -> np.ndarray:
-    """Pairs ``(i, j)``, i < j, of segments ``a_i b_i`` that cross at interior points.
-
-    Segments (M, 2) each; the intersection must lie strictly inside both
-    segments (by more than ``tol`` of their parameter), so segments sharing an
-    end point are not counted.
-    """
-    m = len(a)
-    if m < 2:
-        return np.zeros((0, 2), dtype=int)
-    i, j = np.triu_indices(m, 1)
-    d1 = b[i] - a[i]
-    d2 = b[j] - a[j]
-    denom = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    w = a[j] - a[i]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / denom
-        u = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / denom
-    hit = (np.abs(denom) > 1e-15) & (t > tol) & (t < 1 - tol) & (u > tol) & (u < 1 - tol)
-    return np.stack([i[hit], j[hit]], axis=1)
