@@ -23,6 +23,8 @@ _COMMANDS = {
     "sweep": ("sweep", "Parameter grid over spec fields, with a summary and a plot."),
     "pattern": ("pattern", "The crease pattern with a colour dot pattern, printable (SVG, PNG)."),
     "rgbd": ("rgbd", "RGBD captures of a printed sheet: synth, calibrate, reconstruct, fit."),
+    "render": ("render", "A picture (PNG) of the folded state, or a motion's frames; headless."),
+    "view": ("view", "One self-contained HTML viewer: 3D model, crease pattern, frames, report."),
     "rotational": ("rotational", "Origami spheres: keyframes optimised for small gaps, motion, exports."),
 }
 

@@ -17,7 +17,8 @@ __all__ = ["export", "to_bytes", "FORMATS", "format_for", "output_path", "make_f
 
 #: extension -> module name
 FORMATS = {".obj": "obj", ".glb": "gltf", ".svg": "svg", ".fold": "fold", ".json": "report",
-           ".txt": "report_text", ".csv": "report_csv"}
+           ".txt": "report_text", ".csv": "report_csv",
+           ".png": "png", ".html": "html"}
 
 
 def format_for(path: str | Path) -> str:
