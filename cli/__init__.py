@@ -16,6 +16,7 @@ _COMMANDS = {
     "build": ("build", "Build specs: write meshes, crease patterns and reports."),
     "check": ("check", "Check specs against their tolerances (exit 0 ok, 1 fail, 2 bad input)."),
     "example": ("example", "Write a bundled example spec."),
+    "fit": ("fit", "Fit a design's control values and pose to a target shape (points or mesh)."),
     "study": ("study", "Resolution study: developability against the number of samples."),
     "motion": ("motion", "Fold or unfold motion with moving rulings: animated GLB, FOLD, filmstrip."),
     "plot": ("plot", "Graphs of k, k2d, tau, alpha, beta_L, beta_R along the crease (SVG)."),

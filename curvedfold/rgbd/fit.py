@@ -33,32 +33,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError
+from ..fitting import build as _build
+from ..fitting import free_fields, kabsch, solve
+from ..fitting import split as _split
 from .camera import rotation_from_vector, rotation_vector
 from .locate import on_mesh
 
 __all__ = ["FitResult", "fit_model", "free_fields", "kabsch"]
-
-_FREE = {"2d": ("alpha", "tau"), "curves": ("k", "tau"), "rulings": ("beta_left", "beta_right")}
-
-
-def free_fields(crease) -> tuple[str, ...]:
-    """The control fields a fit may change without moving the crease on the sheet."""
-    base = crease.base if crease.mode in ("rectified", "frames") else crease
-    if base.mode not in _FREE:
-        raise GeometryError(f"a fit keeps the printed crease, so it needs a crease given by its 2D "
-                            f"curvature (mode '2d', 'curves' or 'rulings'), got mode '{base.mode}'",
-                            field="crease[0].mode")
-    return _FREE[base.mode]
-
-
-def kabsch(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation and translation minimising ``|R a + t - b|`` over point pairs ``(n, 3)``."""
-    ca, cb = a.mean(axis=0), b.mean(axis=0)
-    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    return R, cb - R @ ca
-
 
 @dataclass(frozen=True, eq=False)
 class FitResult:
@@ -76,27 +57,6 @@ class FitResult:
         return {"dot_rms_mm": self.dot_rms, "cloud_rms_mm": self.cloud_rms, "evaluations": self.evaluations,
                 "controls": {k: np.asarray(v).round(8).tolist() for k, v in self.controls.items()},
                 "pose": {"rotation": self.R.round(10).tolist(), "translation_mm": self.t.round(6).tolist()}}
-
-
-def _build(model, crease, fields, values):
-    if crease.mode == "rulings" or (crease.mode == "rectified" and crease.base.mode == "rulings"):
-        *ctrl, alpha_mid = values
-        alpha_mid = float(np.ravel(alpha_mid)[0])
-    else:
-        ctrl, alpha_mid = values, None
-    base = crease.base if crease.mode == "rectified" else crease
-    controls = dict(base.controls)
-    controls.update(zip(fields, ctrl))
-    changes = {"controls": controls}
-    if alpha_mid is not None:
-        changes["alpha_mid"] = alpha_mid
-    new = crease.replace(**changes)
-    return model.replace(creases=(new,))
-
-
-def _split(values, sizes, rulings):
-    """The packed control values as one array per field (and alpha_mid last for "rulings")."""
-    return np.split(values, np.cumsum(sizes) if rulings else np.cumsum(sizes)[:-1])
 
 
 def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
@@ -139,8 +99,6 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
     colour camera; likewise the cloud points. Raises :class:`GeometryError` for a model
     with added creases, a crease mode that moves the printed crease, or fewer than 3 dots.
     """
-    from scipy.optimize import least_squares
-
     if not hasattr(model, "creases") or len(model.creases) != 1:
         raise GeometryError("a fit needs a model with one crease (no added creases)", field="crease")
     crease = model.creases[0]
@@ -195,8 +153,7 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
                     for v, v0, sig in zip(values, x_ctrl, smooth) if len(v) > 2]
         return np.concatenate([r_dot, r_cloud, *r_smooth])
 
-    sol = least_squares(residuals, p0, x_scale=scale, loss="soft_l1", f_scale=2.0,
-                        max_nfev=max_evaluations, method="trf")
+    sol = solve(residuals, p0, scale, max_evaluations=max_evaluations, f_scale=2.0)
     values, R, t = unpack(sol.x)
     fitted = _build(model, crease, fields, values)
     r = residuals(sol.x)

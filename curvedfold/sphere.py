@@ -1,0 +1,177 @@
+"""How far a folded model is from a sphere (or any target surface of revolution).
+
+The sphere metric of an origami sphere (thesis chapter 9; issue 19): the curved creases
+and the *visible* curved surfaces of the folded state measured against a target sphere.
+
+* :func:`fit_sphere` is the least-squares sphere through points: the algebraic fit
+  ``|x|^2 = 2 c.x + d`` (linear, exact for points on a sphere) refined by Gauss-Newton on
+  the geometric distances ``|x - c| - r``; ``on_axis=True`` keeps the centre on the
+  vertical axis (a rotationally symmetric model has its best sphere there).
+* A face of a rotational design is part of a *flap* when it lies against a neighbouring
+  segment: every vertex of it within ``flap_mm`` of the neighbour's surface
+  (:func:`point_mesh_distance`). Flaps are left out of the metric ("every face that is not
+  part of a flap folded flat against its neighbour"); everything else is visible.
+* :func:`sphere_metric` samples segment 0's visible faces (vertices and triangle
+  centroids; rotational symmetry makes every segment alike for a sphere centred on the
+  axis) and reports the fitted sphere (radius, centre height), the distance to the target
+  sphere (radius ``target_radius``, centre on the axis at the height that fits best; the
+  fitted sphere when no target is given) as RMS and largest, also relative to the radius,
+  and the share of flap faces.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["fit_sphere", "sphere_distance", "point_mesh_distance", "flap_faces",
+           "visible_points", "sphere_metric"]
+
+
+def fit_sphere(points: np.ndarray, *, on_axis: bool = False, radius: float | None = None,
+               iterations: int = 20) -> tuple[np.ndarray, float]:
+    """The least-squares sphere ``(centre (3,), radius)`` through ``points (n, 3)``.
+
+    .. math:: \\min_{c, r} \\sum_i (|x_i - c| - r)^2
+
+    started from the algebraic fit. ``on_axis``: the centre on the z axis (only its height
+    is fitted). ``radius``: the radius is fixed and only the centre fitted.
+    """
+    x = np.asarray(points, dtype=float)
+    if x.ndim != 2 or x.shape[1] != 3 or len(x) < 4:
+        raise ValueError(f"expected points of shape (n >= 4, 3), got {x.shape}")
+    free = [2] if on_axis else [0, 1, 2]
+    a = np.c_[2 * x[:, free], np.ones(len(x))]
+    b = np.einsum("ij,ij->i", x, x)
+    # |x - c|^2 = r^2  <=>  |x|^2 = 2 c.x + (r^2 - |c|^2): linear in c and d = r^2 - |c|^2
+    sol = np.linalg.lstsq(a, b, rcond=None)[0]
+    c = np.zeros(3)
+    c[free] = sol[:-1]
+    r = math.sqrt(max(sol[-1] + float(c @ c), 1e-12)) if radius is None else float(radius)
+    for _ in range(iterations):
+        d = x - c
+        dist = np.linalg.norm(d, axis=1)
+        u = d / np.maximum(dist, 1e-300)[:, None]
+        res = dist - r
+        cols = [-u[:, free]] + ([] if radius is not None else [-np.ones((len(x), 1))])
+        jac = np.hstack(cols)
+        step = np.linalg.lstsq(jac, -res, rcond=None)[0]
+        c[free] += step[: len(free)]
+        if radius is None:
+            r += step[-1]
+        if np.max(np.abs(step)) < 1e-12 * max(r, 1.0):
+            break
+    return c, float(r)
+
+
+def sphere_distance(points: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
+    """Unsigned distance of each point (n, 3) to the sphere, (n,)."""
+    return np.abs(np.linalg.norm(np.asarray(points) - centre, axis=1) - radius)
+
+
+def point_mesh_distance(points: np.ndarray, triangles: np.ndarray, *, chunk: int = 200_000
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Distance of each point (n, 3) to the nearest of ``triangles (m, 3, 3)`` and that
+    nearest point, ``(n,), (n, 3)`` (Ericson's closest point on a triangle, by Voronoi
+    regions). Memory stays linear: the point-triangle pairs are taken ``chunk`` at a time."""
+    p = np.asarray(points, dtype=float)
+    tri = np.asarray(triangles, dtype=float)
+    n, m = len(p), len(tri)
+    best = np.full(n, np.inf)
+    near = np.zeros((n, 3))
+    if m == 0:
+        return best, near
+    rows = max(1, chunk // m)
+    for s in range(0, n, rows):
+        q = closest_on_triangles(p[s:s + rows, None, :], tri[None])
+        d = np.linalg.norm(q - p[s:s + rows, None, :], axis=2)
+        j = np.argmin(d, axis=1)
+        k = np.arange(len(j))
+        best[s:s + rows] = d[k, j]
+        near[s:s + rows] = q[k, j]
+    return best, near
+
+
+def closest_on_triangles(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """The point of triangle ``tri (..., 3, 3)`` nearest to ``p (..., 3)`` (broadcast), (..., 3)."""
+    a, b, c = tri[..., 0, :], tri[..., 1, :], tri[..., 2, :]
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = np.sum(ab * ap, -1), np.sum(ac * ap, -1)
+    bp, cp = p - b, p - c
+    d3, d4 = np.sum(ab * bp, -1), np.sum(ac * bp, -1)
+    d5, d6 = np.sum(ab * cp, -1), np.sum(ac * cp, -1)
+    va = d3 * d6 - d5 * d4
+    vb = d5 * d2 - d1 * d6
+    vc = d1 * d4 - d3 * d2
+    tiny = 1e-300
+    # inside the face
+    den = np.maximum(va + vb + vc, tiny)
+    v, w = vb / den, vc / den
+    out = a + v[..., None] * ab + w[..., None] * ac
+    # edges
+    bc = (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0)
+    wbc = (d4 - d3) / np.maximum((d4 - d3) + (d5 - d6), tiny)
+    out = np.where(bc[..., None], b + wbc[..., None] * (c - b), out)
+    e_ac = (vb <= 0) & (d2 >= 0) & (d6 <= 0)
+    wac = d2 / np.maximum(d2 - d6, tiny)
+    out = np.where(e_ac[..., None], a + wac[..., None] * ac, out)
+    e_ab = (vc <= 0) & (d1 >= 0) & (d3 <= 0)
+    vab = d1 / np.maximum(d1 - d3, tiny)
+    out = np.where(e_ab[..., None], a + vab[..., None] * ab, out)
+    # vertices
+    out = np.where(((d6 >= 0) & (d5 <= d6))[..., None], c, out)
+    out = np.where(((d3 >= 0) & (d4 <= d3))[..., None], b, out)
+    out = np.where(((d1 <= 0) & (d2 <= 0))[..., None], a, out)
+    return out
+
+
+def _segment(design, state, mesh=None):
+    seg = mesh if mesh is not None else design.segment(state).mesh()
+    return seg, design.place(seg.vertices_3d, state.pose, 0)
+
+
+def flap_faces(design, state, *, mesh=None, flap_mm: float | None = None) -> np.ndarray:
+    """Faces (F,) of segment 0 that lie against a neighbouring segment: every vertex within
+    ``flap_mm`` (the design's gap bound by default) of segment 1's or segment n-1's surface."""
+    seg, p0 = _segment(design, state, mesh)
+    tol = design.gap_bound if flap_mm is None else flap_mm
+    tri = seg.triangles
+    near = np.full(len(p0), np.inf)
+    for other in (1, design.n - 1):
+        q = design.place(seg.vertices_3d, state.pose, other)
+        near = np.minimum(near, point_mesh_distance(p0, q[tri])[0])
+    close = near <= tol
+    o = seg.face_offsets
+    return np.array([bool(np.all(close[seg.face_indices[o[f]:o[f + 1]]])) for f in range(seg.n_faces)])
+
+
+def visible_points(design, state, *, mesh=None, flap_mm: float | None = None) -> tuple[np.ndarray, dict]:
+    """Sample points (vertices and triangle centroids) of segment 0's visible faces, placed,
+    and ``{"flap_faces", "faces"}``."""
+    seg, p0 = _segment(design, state, mesh)
+    flap = flap_faces(design, state, mesh=seg, flap_mm=flap_mm)
+    keep_tri = ~flap[seg.triangle_face]
+    tri = seg.triangles[keep_tri]
+    verts = np.unique(tri)
+    pts = np.vstack([p0[verts], p0[tri].mean(axis=1)])
+    return pts, {"flap_faces": int(flap.sum()), "faces": int(seg.n_faces)}
+
+
+def sphere_metric(design, state, *, target_radius: float | None = None, mesh=None,
+                  flap_mm: float | None = None) -> dict:
+    """The sphere metric of a rotational design's state (module docstring): ``fit_radius_mm``,
+    ``fit_centre_z_mm``, ``target_radius_mm``, ``target_centre_z_mm``, ``rms_mm``, ``max_mm``,
+    ``rms_rel``, ``max_rel`` (over the radius), ``flap_faces``, ``faces``. ``target_radius``
+    None: the target is the fitted sphere itself."""
+    pts, counts = visible_points(design, state, mesh=mesh, flap_mm=flap_mm)
+    c_fit, r_fit = fit_sphere(pts, on_axis=True)
+    if target_radius is None:
+        c_t, r_t = c_fit, r_fit
+    else:
+        c_t, r_t = fit_sphere(pts, on_axis=True, radius=float(target_radius))
+    d = sphere_distance(pts, c_t, r_t)
+    rms, top = float(np.sqrt(np.mean(d ** 2))), float(d.max())
+    return {"fit_radius_mm": r_fit, "fit_centre_z_mm": float(c_fit[2]), "target_radius_mm": r_t,
+            "target_centre_z_mm": float(c_t[2]), "rms_mm": rms, "max_mm": top,
+            "rms_rel": rms / r_t, "max_rel": top / r_t, **counts}
