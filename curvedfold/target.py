@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import GeometryError
 from .fitting import Controls, kabsch, pose_matrix, rotation_vector, solve
-from .sphere import closest_on_triangles, point_mesh_distance
+from .closest import closest_on_triangles, point_mesh_distance
 
 __all__ = ["TargetFit", "fit_target", "sample_target", "MAX_FIT_POINTS"]
 

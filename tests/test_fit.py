@@ -101,7 +101,7 @@ def test_fit_to_an_analytic_cylinder_gets_nearer():
 def test_sample_target_lies_on_the_mesh(known):
     *_, mesh, R, t = known
     pts = sample_target(mesh.vertices_3d, mesh.triangles, 200, seed=0)
-    from curvedfold.sphere import point_mesh_distance
+    from curvedfold.closest import point_mesh_distance
 
     d, _ = point_mesh_distance(pts, mesh.vertices_3d[mesh.triangles])
     assert d.max() < 1e-9
