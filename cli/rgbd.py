@@ -290,16 +290,12 @@ def reconstruct_cmd(capture, camera, spec, out_dir, no_rulings, dots, dot_seed, 
 def fitted_spec(spec_path: Path, result) -> str:
     """The spec file with crease[0]'s free control values replaced by the fit's."""
     from curvedfold.exchange.capture import dumps_toml
-    from curvedfold.spec import read_spec_data
+    from curvedfold.spec import from_api, read_spec_data
 
     data, _ = read_spec_data(spec_path)
     crease = data["crease"][0]
-    names = {"alpha": "alpha_deg", "beta_left": "beta_left_deg", "beta_right": "beta_right_deg",
-             "alpha_mid": "alpha_deg"}
     for field, values in result.controls.items():
-        key = names.get(field, field)
-        v = np.asarray(values, dtype=float)
-        v = np.degrees(v) if key.endswith("_deg") else v
+        key, v = from_api(field, np.asarray(values, dtype=float))
         crease[key] = v.round(6).tolist() if v.ndim else round(float(v), 6)
     return (f"# fitted by curvedfold rgbd fit to a capture: dot RMS {result.dot_rms:.3f} mm, "
             f"cloud RMS {result.cloud_rms:.3f} mm\n" + dumps_toml(data))

@@ -168,6 +168,8 @@ _PATH = re.compile(r"^[A-Za-z_][A-Za-z_0-9]*(\[\d+\])?(\.[A-Za-z_][A-Za-z_0-9]*(
 
 def parse_set(text: str) -> tuple[str, list[float]]:
     """``"crease[0].alpha_deg[1]=10:80:5"`` or ``"...=10,20,40"`` -> (path, values)."""
+    from .spec import SWEEP_MAX
+
     if "=" not in text:
         raise SpecError(f"expected PATH=start:stop:step or PATH=a,b,c, got {text!r}", path="--set")
     path, _, values = text.partition("=")
@@ -180,15 +182,24 @@ def parse_set(text: str) -> tuple[str, list[float]]:
             parts = [float(v) for v in values.split(":")]
             if len(parts) != 3 or parts[2] == 0 or (parts[1] - parts[0]) / parts[2] < 0:
                 raise ValueError
-            count = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
+            steps = (parts[1] - parts[0]) / parts[2] + 1e-9
+            if not math.isfinite(steps) or steps >= SWEEP_MAX:
+                raise SpecError(f"expected at most {SWEEP_MAX} values (the bound of a sweep), got"
+                                f" {steps:.3g} steps", path=path)
+            count = int(math.floor(steps)) + 1
             grid = [parts[0] + k * parts[2] for k in range(count)]
         else:
             grid = [float(v) for v in values.split(",") if v.strip()]
+    except SpecError:
+        raise
     except ValueError:
         raise SpecError(f"expected start:stop:step with a step towards stop, or a list of numbers,"
                         f" got {values!r}", path=path) from None
     if not grid:
         raise SpecError("expected at least one value", path=path)
+    if len(grid) > SWEEP_MAX:
+        raise SpecError(f"expected at most {SWEEP_MAX} values (the bound of a sweep), got {len(grid)}",
+                        path=path)
     return path, [float(np.round(v, 12)) for v in grid]
 
 
@@ -229,8 +240,12 @@ def _label(path: str, value: float) -> str:
 
 def sweep_grid(data: dict, sets: Sequence[tuple[str, list[float]]], *, base: str) -> list[tuple[str, dict, dict]]:
     """One ``(name, spec mapping, values)`` per combination of the swept values."""
-    from .spec import check_name
+    from .spec import SWEEP_MAX, check_name
 
+    total = math.prod(len(v) for _, v in sets)
+    if total > SWEEP_MAX:
+        raise SpecError(f"expected at most {SWEEP_MAX} designs in a sweep (the bound), got"
+                        f" {' x '.join(str(len(v)) for _, v in sets)} = {total}", path="--set")
     out = []
     paths = [p for p, _ in sets]
     for combo in itertools.product(*[v for _, v in sets]):
@@ -260,7 +275,7 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
     grid entry. A chunk in which some design is invalid falls back to one model
     at a time, so every design gets its own report or error.
     """
-    from .spec import spec_from_dict
+    from .spec import api_name, spec_from_dict, to_api
 
     base = spec_from_dict(data, source=source)
     crease = base.creases[0]
@@ -272,13 +287,12 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
         for i, (_, _, values) in enumerate(part):
             for path, value in values.items():
                 field, idx = _CONTROL.match(path).groups()
-                key = {"alpha_deg": "alpha", "beta_left_deg": "beta_left",
-                       "beta_right_deg": "beta_right"}.get(field, field)
+                key = api_name(field)
                 if key not in controls:
                     raise SpecError(f"mode {crease.mode!r} has no {field}", path=path)
                 if int(idx) >= controls[key].shape[-1]:
                     raise SpecError("no such control value", path=path)
-                controls[key][i, int(idx)] = math.radians(value) if field.endswith("_deg") else value
+                controls[key][i, int(idx)] = to_api(field, value)
         try:
             if base.added or base.trims:  # a whole sheet is built one design at a time
                 raise CurvedFoldError("several creases")

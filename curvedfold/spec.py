@@ -14,6 +14,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +41,46 @@ NAME_MAX = 200
 NAME_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.+=")
 #: deepest nesting of tables and lists a spec file may have (a spec needs 4)
 MAX_DEPTH = 32
+
+# -- limits ---------------------------------------------------------------------------------
+# Upper bounds of every size a spec or an option can set, chosen so that the largest accepted
+# input runs within 24 GiB on a 2-core machine (docs/untrusted-input.md has the table and the
+# measurements). A value beyond one is a one-line SpecError naming the field and the bound,
+# raised before any work.
+
+#: samples of one crease (the ruling-crossing flags are 2 N^2 bytes: 200 MB at 10^4)
+SAMPLES_MAX = 10_000
+#: control values in one list (k2d, alpha_deg, ...; the spline weights are C x samples)
+CONTROL_MAX = 1_000
+#: vertices of a paper polygon (ray casts are rulings x edges: 2 * 10^4 x 2 * 10^3)
+POLYGON_MAX = 2_000
+#: points of an added crease's polyline or of a trim curve
+POINTS_MAX = 10_000
+#: added creases and trims of one sheet
+CREASES_MAX = 16
+TRIMS_MAX = 16
+#: frames of a fold motion, and frames x samples^2 (the crossing flags of every frame, bytes / 2)
+FRAMES_MAX = 1_000
+FRAME_WORK_MAX = 2 * 10**9
+#: designs of one sweep (the product of the --set value counts)
+SWEEP_MAX = 100_000
+#: evaluations of an added crease's optimisation
+EVALUATIONS_MAX = 100_000
+#: rotational designs: segments, samples of a segment, frames
+SEGMENTS_MAX = 64
+ROTATIONAL_SAMPLES_MAX = 2_000
+ROTATIONAL_FRAMES_MAX = 200
+#: physical magnitudes: any length or coordinate in mm, at most 100 m
+LENGTH_MAX_MM = 1e5
+#: the shortest crease, sheet side or sample spacing the numerics resolve, mm
+LENGTH_MIN_MM = 1e-2
+SPACING_MIN_MM = 1e-3
+#: curvature and torsion: |k| * length at most this (about 160 turns along the crease) ...
+TURNS_MAX = 1_000.0
+#: ... and at most pi radians of turning per sample interval (beyond, the samples alias)
+TURN_PER_SAMPLE_MAX = math.pi
+#: angles in degrees: headings up to 100 turns either way
+HEADING_MAX_DEG = 36_000.0
 
 
 def name_problem(name: Any) -> str | None:
@@ -75,6 +116,133 @@ def check_name(name: Any, *, source: str = "<spec>", path: str = "name") -> str:
     return name
 
 
+def _same(v):
+    return v
+
+
+@dataclass(frozen=True)
+class Field:
+    """One spec field: its name in a spec file and in the Python API, its unit, the conversion
+    from the spec's unit to the API's, and its documented bound (docs/untrusted-input.md)."""
+
+    spec: str                  #: path in a spec file, tables included: ``rectify.width_i_mm``
+    api: str                   #: keyword of the Python API: ``width_i``
+    unit: str                  #: unit in the spec file
+    bound: str                 #: what the spec checker accepts
+    to_api: Callable = _same   #: spec value -> API value (degrees -> radians)
+    from_api: Callable = _same  #: API value -> spec value
+    aliases: tuple = ()        #: other API names of the same field (``alpha_mid``)
+
+
+def _rad(v):
+    return np.radians(v) if isinstance(v, (list, tuple, np.ndarray)) else math.radians(v)
+
+
+def _deg(v):
+    return np.degrees(v) if isinstance(v, (list, tuple, np.ndarray)) else math.degrees(v)
+
+
+_CURVATURE = ("at most CONTROL_MAX values; |value| <= min(TURNS_MAX / length,"
+              " pi (samples - 1) / length)")
+
+#: THE table of spec fields: every spec <-> API name, unit and conversion goes through it
+FIELDS: tuple[Field, ...] = (
+    Field("name", "name", "", "the design-name rule: 1..NAME_MAX of [A-Za-z0-9-_.+=], no leading"
+          " '.', no '..'"),
+    Field("paper.width", "width", "mm", "LENGTH_MIN_MM .. LENGTH_MAX_MM"),
+    Field("paper.height", "height", "mm", "LENGTH_MIN_MM .. LENGTH_MAX_MM"),
+    Field("paper.polygon", "points", "mm", "3 .. POLYGON_MAX vertices; |x|, |y| <= LENGTH_MAX_MM"),
+    Field("crease[].samples", "samples", "", "3 .. SAMPLES_MAX; spacing length / (samples - 1) >="
+          " SPACING_MIN_MM"),
+    Field("crease[].length", "length", "mm", "LENGTH_MIN_MM .. LENGTH_MAX_MM"),
+    Field("crease[].start", "start", "mm", "|x|, |y| <= LENGTH_MAX_MM"),
+    Field("crease[].heading_deg", "heading", "deg", "|heading| <= HEADING_MAX_DEG", _rad, _deg),
+    Field("crease[].k2d", "k2d", "1/mm", _CURVATURE),
+    Field("crease[].k", "k", "1/mm", _CURVATURE),
+    Field("crease[].tau", "tau", "1/mm", _CURVATURE),
+    Field("crease[].alpha_deg", "alpha", "deg", "(0, 90); at most CONTROL_MAX values", _rad, _deg,
+          aliases=("alpha_mid",)),
+    Field("crease[].beta_left_deg", "beta_left", "deg", "(0, 180); at most CONTROL_MAX values", _rad, _deg),
+    Field("crease[].beta_right_deg", "beta_right", "deg", "(0, 180); at most CONTROL_MAX values", _rad, _deg),
+    Field("crease[].rectify.width_i_mm", "width_i", "mm", "> 0, <= LENGTH_MAX_MM"),
+    Field("crease[].rectify.width_ii_mm", "width_ii", "mm", "> 0, <= LENGTH_MAX_MM"),
+    Field("crease[].on", "on", "", "0 .. CREASES_MAX; at most CREASES_MAX added creases"),
+    Field("crease[].points", "points", "mm", "2 .. POINTS_MAX points; |x|, |y| <= LENGTH_MAX_MM"),
+    Field("crease[].optimize.step_mm", "step", "mm", "> 0, <= LENGTH_MAX_MM"),
+    Field("crease[].optimize.max_evaluations", "max_evaluations", "", "1 .. EVALUATIONS_MAX"),
+    Field("trim[].points", "points", "mm", "2 .. POINTS_MAX points; at most TRIMS_MAX trims"),
+    Field("motion.frames", "frames", "", "2 .. FRAMES_MAX; frames x samples^2 <= FRAME_WORK_MAX"
+          " (also --frames)"),
+    Field("motion.alpha_max_deg", "alpha_max", "deg", "(0, 90)", _rad, _deg),
+    Field("rotational.segments", "n", "", "3 .. SEGMENTS_MAX"),
+    Field("rotational.samples", "samples", "", "20 .. ROTATIONAL_SAMPLES_MAX"),
+    Field("rotational.frames", "frames", "", "2 .. ROTATIONAL_FRAMES_MAX"),
+    Field("rotational.radius", "radius", "mm", "LENGTH_MIN_MM .. LENGTH_MAX_MM"),
+    Field("rotational.k2d", "k2d", "1/mm", "|k2d| <= TURNS_MAX / radius; at most CONTROL_MAX values"),
+    Field("rotational.gap_bound_mm", "gap_bound", "mm", "> 0, <= LENGTH_MAX_MM"),
+    Field("rotational.keyframe[].tau", "tau", "1/mm", "|tau| <= TURNS_MAX / radius"),
+    Field("--set (sweep)", "sweep_grid", "", "at most SWEEP_MAX designs"),
+)
+
+
+def _leaf(spec_path: str) -> str:
+    return spec_path.rsplit(".", 1)[-1]
+
+
+def api_name(spec_key: str) -> str:
+    """The API keyword of a spec field (``alpha_deg`` -> ``alpha``, ``width_i_mm`` -> ``width_i``)."""
+    for f in FIELDS:
+        if _leaf(f.spec) == spec_key:
+            return f.api
+    return spec_key
+
+
+def spec_name(api_key: str, *, within: str = "crease[]") -> str:
+    """The spec field of an API keyword (``alpha`` or ``alpha_mid`` -> ``alpha_deg``);
+    dotted keys (``rectify.width_i``) map their last part. ``within`` picks the table."""
+    head, _, last = api_key.rpartition(".")
+    for f in FIELDS:
+        if f.spec.startswith(within) and last in (f.api, *f.aliases):
+            return f"{head}.{_leaf(f.spec)}" if head else _leaf(f.spec)
+    return api_key
+
+
+def to_api(spec_key: str, value):
+    """A spec value in the API's unit (``alpha_deg`` degrees -> radians)."""
+    for f in FIELDS:
+        if _leaf(f.spec) == spec_key:
+            return f.to_api(value)
+    return value
+
+
+def from_api(api_key: str, value, *, within: str = "crease[]"):
+    """``(spec key, value in the spec's unit)`` of an API keyword and value."""
+    key = spec_name(api_key, within=within)
+    for f in FIELDS:
+        if f.spec.startswith(within) and _leaf(f.spec) == key:
+            return key, f.from_api(value)
+    return key, value
+
+
+def _resolve(text: str) -> str:
+    return re.sub(r"\b[A-Z][A-Z_]+\b", lambda m: _constant(m.group(0)), text)
+
+
+def _constant(name: str) -> str:
+    value = globals().get(name)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return name
+    return f"{value:g}" if isinstance(value, float) else f"{value:,}".replace(",", "_")
+
+
+def fields_markdown() -> str:
+    """The table of :data:`FIELDS` as Markdown, bounds with their values (docs/untrusted-input.md)."""
+    rows = ["| spec field | API name | unit | bound |", "|---|---|---|---|"]
+    rows += [f"| `{f.spec}` | `{f.api}` | {f.unit or '-'} | {_resolve(f.bound).replace('|', chr(92) + '|')} |"
+             for f in FIELDS]
+    return "\n".join(rows) + "\n"
+
+
 class _Invalid(Exception):
     def __init__(self, path: str, message: str) -> None:
         self.path, self.message = path, message
@@ -96,7 +264,7 @@ def _describe(value: Any) -> str:
     return type(value).__name__
 
 
-def _number(path, v, *, positive=False, minimum=None):
+def _number(path, v, *, positive=False, minimum=None, maximum=None):
     if isinstance(v, int) and not isinstance(v, bool) and abs(v) > 1e300:
         raise _Invalid(path, f"expected a finite number, got an integer of {v.bit_length()} bits")
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
@@ -105,17 +273,23 @@ def _number(path, v, *, positive=False, minimum=None):
         raise _Invalid(path, f"expected a number > 0, got {v!r}")
     if minimum is not None and v < minimum:
         raise _Invalid(path, f"expected a number >= {minimum}, got {v!r}")
+    if maximum is not None and abs(v) > maximum:
+        raise _Invalid(path, f"expected a magnitude of at most {maximum:g} (the bound of this"
+                       f" field), got {v!r}")
     return float(v)
 
 
-def _integer(path, v, *, minimum=None):
+def _integer(path, v, *, minimum=None, maximum=None):
     if isinstance(v, bool) or not isinstance(v, int):
         if isinstance(v, float) and v.is_integer():
             v = int(v)
         else:
             raise _Invalid(path, f"expected a whole number, got {_describe(v)}")
     if minimum is not None and v < minimum:
-        raise _Invalid(path, f"expected a whole number >= {minimum}, got {v}")
+        raise _Invalid(path, f"expected a whole number >= {minimum}, got {_describe(v)}")
+    if maximum is not None and v > maximum:
+        raise _Invalid(path, f"expected a whole number <= {maximum} (the bound of this field),"
+                       f" got {_describe(v)}")
     return v
 
 
@@ -151,28 +325,47 @@ def _choice(*options):
     return check
 
 
-def _numbers(path, v, *, min_len=2):
+def _numbers(path, v, *, min_len=2, max_len=CONTROL_MAX, maximum=None):
     if not isinstance(v, list):
         raise _Invalid(path, f"expected a list of at least {min_len} numbers, got {_describe(v)}")
     if len(v) < min_len:
         raise _Invalid(path, f"expected at least {min_len} control values, got {len(v)}")
-    return [_number(f"{path}[{i}]", x) for i, x in enumerate(v)]
+    if len(v) > max_len:
+        raise _Invalid(path, f"expected at most {max_len} control values (the bound of this"
+                       f" field), got {len(v)}")
+    return [_number(f"{path}[{i}]", x, maximum=maximum) for i, x in enumerate(v)]
 
 
 def _point(path, v):
     if not isinstance(v, list) or len(v) != 2:
         raise _Invalid(path, f"expected a point [x, y], got {_describe(v)}")
-    return [_number(f"{path}[{i}]", x) for i, x in enumerate(v)]
+    return [_number(f"{path}[{i}]", x, maximum=LENGTH_MAX_MM) for i, x in enumerate(v)]
 
 
 def _points(path, v):
     if not isinstance(v, list) or len(v) < 3:
         raise _Invalid(path, f"expected a list of at least 3 points [x, y], got {_describe(v)}")
+    if len(v) > POLYGON_MAX:
+        raise _Invalid(path, f"expected at most {POLYGON_MAX} vertices (the bound of this field),"
+                       f" got {len(v)}")
     return [_point(f"{path}[{i}]", p) for i, p in enumerate(v)]
+
+
+def _length(path, v):
+    v = _number(path, v, positive=True, maximum=LENGTH_MAX_MM)
+    if v < LENGTH_MIN_MM:
+        raise _Invalid(path, f"expected at least {LENGTH_MIN_MM:g} mm (shorter is below what the"
+                       f" numerics resolve), got {v!r}")
+    return v
 
 
 def _positive(path, v):
     return _number(path, v, positive=True)
+
+
+def _mm(path, v):
+    """A positive length in mm up to :data:`LENGTH_MAX_MM`."""
+    return _number(path, v, positive=True, maximum=LENGTH_MAX_MM)
 
 
 def _boolean(path, v):
@@ -186,8 +379,8 @@ def _rectify(path, v):
     if isinstance(v, bool):
         return {} if v else None
     fields = {"alpha": _boolean, "tau": _boolean, "eliminate": _boolean, "threshold": _positive,
-              "bezier": lambda p, x: _number(p, x, positive=True), "width_i_mm": _positive,
-              "width_ii_mm": _positive}
+              "bezier": lambda p, x: _number(p, x, positive=True, maximum=LENGTH_MAX_MM),
+              "width_i_mm": _mm, "width_ii_mm": _mm}
     return _table(path, v, fields)
 
 
@@ -195,6 +388,9 @@ def _polyline(min_len):
     def check(path, v):
         if not isinstance(v, list) or len(v) < min_len:
             raise _Invalid(path, f"expected a list of at least {min_len} points [x, y], got {_describe(v)}")
+        if len(v) > POINTS_MAX:
+            raise _Invalid(path, f"expected at most {POINTS_MAX} points (the bound of this field),"
+                           f" got {len(v)}")
         return [_point(f"{path}[{i}]", p) for i, p in enumerate(v)]
     return check
 
@@ -210,14 +406,14 @@ def _optimize(path, v):
     from .multicrease import COSTS
 
     costs = _choice(*COSTS)
-    fields = {"cost": costs, "then": costs, "method": _string, "step_mm": _positive,
-              "max_evaluations": lambda p, x: _integer(p, x, minimum=1)}
+    fields = {"cost": costs, "then": costs, "method": _string, "step_mm": _mm,
+              "max_evaluations": lambda p, x: _integer(p, x, minimum=1, maximum=EVALUATIONS_MAX)}
     return _table(path, v, fields)
 
 
 _ADDED = {
     "mode": _choice("added"),
-    "on": lambda p, v: _integer(p, v, minimum=0),
+    "on": lambda p, v: _integer(p, v, minimum=0, maximum=CREASES_MAX),
     "side": _choice("left", "right"),
     "points": _polyline(2),
     "control_points": _control_points,
@@ -228,10 +424,10 @@ _TRIM = {"points": _polyline(2)}
 
 _CREASE_COMMON: dict[str, Callable] = {
     "mode": _choice("2d", "3d", "curves", "rulings", "added"),
-    "samples": lambda p, v: _integer(p, v, minimum=3),
-    "length": _positive,
+    "samples": lambda p, v: _integer(p, v, minimum=3, maximum=SAMPLES_MAX),
+    "length": _length,
     "start": _point,
-    "heading_deg": _number,
+    "heading_deg": lambda p, v: _number(p, v, maximum=HEADING_MAX_DEG),
     "assignment": _choice("mountain", "valley"),
     "rectify": _rectify,
 }
@@ -242,12 +438,12 @@ _CREASE_MODE: dict[str, dict[str, Callable]] = {
     "rulings": {"k2d": _numbers, "beta_left_deg": _numbers, "beta_right_deg": _numbers,
                 "alpha_deg": _number},
 }
-_PAPER = {"width": _positive, "height": _positive, "polygon": _points}
+_PAPER = {"width": _length, "height": _length, "polygon": _points}
 _TOLERANCE = {
     "angle_rad": _positive,
     "flatness_mm": _positive,
     "isometry_mm": _positive,
-    "crossings": lambda p, v: _integer(p, v, minimum=0),
+    "crossings": lambda p, v: _integer(p, v, minimum=0, maximum=2**62),
 }
 def _alpha_max(path, v):
     v = _number(path, v)
@@ -257,7 +453,7 @@ def _alpha_max(path, v):
 
 
 _MOTION = {
-    "frames": lambda p, v: _integer(p, v, minimum=2),
+    "frames": lambda p, v: _integer(p, v, minimum=2, maximum=FRAMES_MAX),
     "to": _choice("flat", "folded"),
     "alpha_max_deg": _alpha_max,
 }
@@ -296,34 +492,66 @@ def _crease_fields(path: str, raw: Any) -> dict:
                            + ("both" if "points" in f else "neither"))
         return f
     fields = {**_CREASE_COMMON, **_CREASE_MODE[mode]}
-    return _table(path, raw, fields, required=("length", *_CREASE_MODE[mode]))
+    f = _table(path, raw, fields, required=("length", *_CREASE_MODE[mode]))
+    _magnitudes(path, f)
+    return f
 
 
-_GEOMETRY_FIELD = {  # GeometryError.field -> spec field name
-    "alpha": "alpha_deg", "alpha_mid": "alpha_deg", "beta_left": "beta_left_deg",
-    "beta_right": "beta_right_deg", "heading": "heading_deg",
-}
+def curvature_bound(length: float, samples: int) -> float:
+    """The largest |k|, |k2d| or |tau| (1/mm) a crease of ``length`` mm and ``samples``
+    samples accepts: :data:`TURNS_MAX` / length, and :data:`TURN_PER_SAMPLE_MAX` radians
+    per sample interval."""
+    return min(TURNS_MAX / length, TURN_PER_SAMPLE_MAX * (samples - 1) / length)
+
+
+def _magnitudes(path: str, f: dict) -> None:
+    """Refuse sample spacings and curvatures the numerics cannot resolve, naming the field."""
+    length, samples = f["length"], f.get("samples", 100)
+    spacing = length / (samples - 1)
+    if spacing < SPACING_MIN_MM:
+        raise _Invalid(f"{path}.samples", f"expected samples spaced at least {SPACING_MIN_MM:g} mm"
+                       f" apart (at most {int(length / SPACING_MIN_MM) + 1} samples on {length:g} mm),"
+                       f" got {samples}")
+    bound = curvature_bound(length, samples)
+    for key in ("k2d", "k", "tau"):
+        for i, v in enumerate(f.get(key, ())):
+            if abs(v) > bound:
+                raise _Invalid(f"{path}.{key}[{i}]", f"expected |{key}| <= {bound:.4g} 1/mm (at most"
+                               f" {TURNS_MAX:g} / length and {TURN_PER_SAMPLE_MAX:.4g} rad per sample"
+                               f" interval; beyond, the curve is not resolved), got {v!r}")
+
+
+def check_frames(frames: int, samples: int, *, source: str = "<spec>", path: str = "motion.frames") -> int:
+    """``frames`` if a motion of that many frames of a ``samples``-sample crease keeps the
+    bounds (:data:`FRAMES_MAX`, frames x samples^2 <= :data:`FRAME_WORK_MAX`), else a SpecError."""
+    if frames > FRAMES_MAX:
+        raise SpecError(f"expected at most {FRAMES_MAX} frames (the bound of this field), got {frames}",
+                        source=source, path=path)
+    if frames * samples**2 > FRAME_WORK_MAX:
+        raise SpecError(f"expected frames x samples^2 <= {FRAME_WORK_MAX:.0e} (at most"
+                        f" {FRAME_WORK_MAX // samples**2} frames of {samples} samples), got {frames}",
+                        source=source, path=path)
+    return frames
 
 
 def _build_crease(path: str, f: dict) -> Crease:
     mode = f.get("mode", "2d")
-    common = dict(
-        length=f["length"], samples=f.get("samples", 100), start=f.get("start", [0.0, 0.0]),
-        heading=math.radians(f.get("heading_deg", 0.0)), assignment=f.get("assignment", "mountain"),
-    )
-    rad = np.radians
+    api = {api_name(k): to_api(k, v) for k, v in f.items() if k not in ("mode", "rectify")}
+    api.setdefault("samples", 100)
+    api.setdefault("start", [0.0, 0.0])
+    api.setdefault("heading", 0.0)
+    api.setdefault("assignment", "mountain")
     try:
         if mode == "2d":
-            return Crease.from_2d(k2d=f["k2d"], alpha=rad(f["alpha_deg"]), tau=f["tau"], **common)
+            return Crease.from_2d(**api)
         if mode == "3d":
-            return Crease.from_3d(k=f["k"], tau=f["tau"], alpha=rad(f["alpha_deg"]), **common)
+            return Crease.from_3d(**api)
         if mode == "curves":
-            return Crease.from_curves(k2d=f["k2d"], k=f["k"], tau=f["tau"], **common)
-        return Crease.from_ruling_angles(
-            k2d=f["k2d"], beta_left=rad(f["beta_left_deg"]), beta_right=rad(f["beta_right_deg"]),
-            alpha_mid=rad(f["alpha_deg"]), **common)
+            return Crease.from_curves(**api)
+        api["alpha_mid"] = api.pop("alpha")
+        return Crease.from_ruling_angles(**api)
     except GeometryError as err:
-        name = _GEOMETRY_FIELD.get(err.field, err.field)
+        name = spec_name(err.field) if err.field else err.field
         raise _Invalid(f"{path}.{name}" if name else path, err.detail) from err
 
 
@@ -333,13 +561,11 @@ def _rectified(path: str, crease: Crease, f: dict) -> Crease:
     r = f.get("rectify")
     if r is None:
         return crease
-    names = {"width_i_mm": "width_i", "width_ii_mm": "width_ii"}
     try:
-        settings = Rectify(**{names.get(k, k): v for k, v in r.items()})
+        settings = Rectify(**{api_name(k): v for k, v in r.items()})
         return crease.rectified(settings)
     except GeometryError as err:
-        field = {"rectify.width_i": "rectify.width_i_mm",
-                 "rectify.width_ii": "rectify.width_ii_mm"}.get(err.field, err.field)
+        field = spec_name(err.field)
         raise _Invalid(f"{path}.{field}" if field.startswith("rectify") else f"{path}.rectify",
                        err.detail) from err
 
@@ -380,6 +606,9 @@ class Spec:
         settings = {"frames": 20, "to": "flat", "alpha_max": math.radians(89.0)}
         settings.update(self.motion or {})
         settings.update({k: v for k, v in overrides.items() if v is not None})
+        samples = max(c.samples for c in self.creases)
+        check_frames(settings["frames"], samples, source=self.source,
+                     path="frames" if overrides.get("frames") is not None else "motion.frames")
         return self.model().motion(**settings)
 
 
@@ -411,21 +640,21 @@ def spec_from_dict(data: Any, *, source: str = "<spec>") -> Spec:
 
 
 _ROTATIONAL = {
-    "segments": lambda p, v: _integer(p, v, minimum=3),
-    "radius": _positive,
-    "inner_radius": _positive,
+    "segments": lambda p, v: _integer(p, v, minimum=3, maximum=SEGMENTS_MAX),
+    "radius": _length,
+    "inner_radius": _length,
     "boundary_k2d": _number,
-    "samples": lambda p, v: _integer(p, v, minimum=20),
-    "frames": lambda p, v: _integer(p, v, minimum=2),
-    "gap_bound_mm": _positive,
+    "samples": lambda p, v: _integer(p, v, minimum=20, maximum=ROTATIONAL_SAMPLES_MAX),
+    "frames": lambda p, v: _integer(p, v, minimum=2, maximum=ROTATIONAL_FRAMES_MAX),
+    "gap_bound_mm": _mm,
     "k2d": _numbers,
     "keyframe": None,
 }
 _KEYFRAME = {
-    "frame": lambda p, v: _integer(p, v, minimum=0),
+    "frame": lambda p, v: _integer(p, v, minimum=0, maximum=ROTATIONAL_FRAMES_MAX),
     "alpha_deg": _numbers,
     "tau": _numbers,
-    "pose": lambda p, v: _numbers(p, v, min_len=4),
+    "pose": lambda p, v: _numbers(p, v, min_len=4, maximum=LENGTH_MAX_MM),
 }
 
 
@@ -454,9 +683,20 @@ def _rotational_spec(data: Any, source: str) -> RotationalSpec:
     name = top["name"] if "name" in top else _default_name(source, "sphere")
     f = _table("rotational", data["rotational"], _ROTATIONAL, required=("segments", "k2d"))
     frames = f.get("frames", 20)
+    radius = f.get("radius", 300.0)
+    bound = TURNS_MAX / radius
+    for key, values in (("k2d", f["k2d"]), ("boundary_k2d", [f.get("boundary_k2d", 0.0)])):
+        for i, v in enumerate(values):
+            if abs(v) > bound:
+                where = f"rotational.{key}" + (f"[{i}]" if key == "k2d" else "")
+                raise _Invalid(where, f"expected |{key}| <= {bound:.4g} 1/mm ({TURNS_MAX:g} / radius),"
+                               f" got {v!r}")
     raw_keys = data["rotational"].get("keyframe", [])
     if not isinstance(raw_keys, list):
         raise _Invalid("rotational.keyframe", f"expected a list of keyframe tables, got {_describe(raw_keys)}")
+    if len(raw_keys) > frames:
+        raise _Invalid("rotational.keyframe", f"expected at most one keyframe per frame ({frames}),"
+                       f" got {len(raw_keys)}")
     keys = []
     control = None
     for i, raw in enumerate(raw_keys):
@@ -472,6 +712,10 @@ def _rotational_spec(data: Any, source: str) -> RotationalSpec:
             raise _Invalid(f"{path}.tau", "expected as many alpha_deg and tau values as every other"
                            f" keyframe, got {len(k['alpha_deg'])} and {len(k['tau'])}")
         control = len(k["tau"])
+        for j, t in enumerate(k["tau"]):
+            if abs(t) > bound:
+                raise _Invalid(f"{path}.tau[{j}]", f"expected |tau| <= {bound:.4g} 1/mm ({TURNS_MAX:g} /"
+                               f" radius), got {t!r}")
         keys.append((k["frame"], State(np.radians(k["alpha_deg"]), k["tau"], k["pose"])))
     if len({fr for fr, _ in keys}) != len(keys):
         raise _Invalid("rotational.keyframe", "expected each frame at most once")
@@ -512,6 +756,9 @@ def _spec(data: Any, source: str):
     raw_creases = data["crease"]
     if not isinstance(raw_creases, list) or not raw_creases:
         raise _Invalid("crease", f"expected a list of crease tables ([[crease]]), got {_describe(raw_creases)}")
+    if len(raw_creases) > CREASES_MAX + 1:
+        raise _Invalid("crease", f"expected at most {CREASES_MAX + 1} creases (a primary and"
+                       f" {CREASES_MAX} added; the bound of this field), got {len(raw_creases)}")
     creases, added_fields = [], []
     for i, c in enumerate(raw_creases):
         fields = _crease_fields(f"crease[{i}]", c)
@@ -538,6 +785,9 @@ def _spec(data: Any, source: str):
     raw_trims = data.get("trim", [])
     if not isinstance(raw_trims, list):
         raise _Invalid("trim", f"expected a list of trim tables ([[trim]]), got {_describe(raw_trims)}")
+    if len(raw_trims) > TRIMS_MAX:
+        raise _Invalid("trim", f"expected at most {TRIMS_MAX} trims (the bound of this field),"
+                       f" got {len(raw_trims)}")
     trims = tuple(_trim(f"trim[{k}]", t) for k, t in enumerate(raw_trims))
     tol = Tolerance(**_table("tolerance", data.get("tolerance", {}), _TOLERANCE))
     motion = None
@@ -545,6 +795,10 @@ def _spec(data: Any, source: str):
         m = _table("motion", data["motion"], _MOTION)
         motion = {"frames": m.get("frames", 20), "to": m.get("to", "flat"),
                   "alpha_max": math.radians(m.get("alpha_max_deg", 89.0))}
+        try:
+            check_frames(motion["frames"], max(c.samples for c in creases))
+        except SpecError as err:
+            raise _Invalid(err.path, err.detail) from None
         if motion["to"] == "folded":
             top = max(float(np.max(c.alpha)) for c in creases)
             if motion["alpha_max"] <= top:

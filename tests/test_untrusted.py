@@ -4,6 +4,7 @@ that cannot be written and malformed files are one-line exit-2 errors, nothing p
 import json
 import re
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -136,3 +137,108 @@ def test_rotational_no_optimise_without_keyframes_is_bad_input(runner, tmp_path)
     line = one_line_error(runner.invoke(main, ["rotational", str(tmp_path / "r.toml"), "-o",
                                                str(tmp_path / "o"), "--no-optimise"]))
     assert "rotational.keyframe" in line and not (tmp_path / "o").exists()
+
+
+# -- limits (docs/untrusted-input.md) ------------------------------------------------------
+
+def _data():
+    import tomllib
+
+    return tomllib.loads(BASE)
+
+
+def _refused(data, path, bound):
+    with pytest.raises(SpecError) as err:
+        spec_from_dict(data)
+    assert err.value.path == path and bound in err.value.detail, str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_huge_sizes_are_refused_naming_the_bound():
+    from curvedfold import spec as S
+
+    d = _data()
+    d["crease"][0]["samples"] = 10**7
+    _refused(d, "crease[0].samples", f"<= {S.SAMPLES_MAX}")
+    d = _data()
+    d["motion"] = {"frames": 10**6}
+    _refused(d, "motion.frames", f"<= {S.FRAMES_MAX}")
+    d = _data()
+    d["paper"] = {"polygon": [[100 + 50 * np.cos(t), 100 + 50 * np.sin(t)]
+                              for t in np.linspace(0, 2 * np.pi, 10**5, endpoint=False)]}
+    _refused(d, "paper.polygon", f"at most {S.POLYGON_MAX} vertices")
+    d = _data()
+    d["crease"][0]["k2d"] = [0.0065] * 10**5
+    _refused(d, "crease[0].k2d", f"at most {S.CONTROL_MAX} control values")
+    d = _data()
+    d["crease"][0]["samples"] = 2**63
+    _refused(d, "crease[0].samples", f"<= {S.SAMPLES_MAX}")
+
+
+def test_frames_times_samples_squared_is_bounded(tmp_path):
+    from curvedfold import spec as S
+
+    d = _data()
+    d["crease"][0]["samples"] = 5000
+    d["motion"] = {"frames": 200}
+    _refused(d, "motion.frames", f"at most {S.FRAME_WORK_MAX // 5000**2} frames")
+    d["motion"] = {"frames": 20}
+    parsed = spec_from_dict(d)
+    with pytest.raises(SpecError, match=r"frames: expected at most 1000 frames"):
+        parsed.fold_motion(frames=10**6)
+
+
+@pytest.mark.parametrize("field,value,path", [
+    ("tau", [1e308, 0.0, 0.0, 0.0], "crease[0].tau[0]"),
+    ("k2d", [1e300, 0.0, 0.0, 0.0], "crease[0].k2d[0]"),
+    ("k2d", [0.5, 0.0, 0.0, 0.0], "crease[0].k2d[0]"),      # pi per sample interval of 6.7 mm
+    ("length", 0.001, "crease[0].length"),
+    ("length", 1e9, "crease[0].length"),
+    ("start", [1e300, 0.0], "crease[0].start[0]"),
+    ("heading_deg", 1e200, "crease[0].heading_deg"),
+])
+def test_meaningless_magnitudes_are_refused_with_the_reason(field, value, path):
+    d = _data()
+    d["crease"][0][field] = value
+    with pytest.raises(SpecError) as err:
+        spec_from_dict(d)
+    assert err.value.path == path
+
+
+def test_thin_sheet_and_close_samples_are_refused():
+    d = _data()
+    d["paper"]["height"] = 5e-324
+    _refused(d, "paper.height", "at least 0.01 mm")
+    d = _data()
+    d["crease"][0].update(length=0.01, samples=100)
+    _refused(d, "crease[0].samples", "0.001 mm apart")
+
+
+def test_sweep_size_is_bounded():
+    from curvedfold.batch import parse_set, sweep_grid
+
+    with pytest.raises(SpecError, match="at most 100000 values"):
+        parse_set("crease[0].alpha_deg[0]=1:80:0.000001")
+    sets = [parse_set("crease[0].alpha_deg[0]=1:80:0.01"), parse_set("crease[0].alpha_deg[1]=1:80:0.01")]
+    with pytest.raises(SpecError, match="at most 100000 designs"):
+        sweep_grid(_data(), sets, base="n")
+
+
+def test_the_docs_carry_the_fields_table():
+    from pathlib import Path
+
+    from curvedfold.spec import fields_markdown
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "untrusted-input.md").read_text()
+    assert fields_markdown() in doc
+
+
+def test_fields_table_is_the_one_mapping():
+    from curvedfold.spec import api_name, from_api, spec_name, to_api
+
+    assert api_name("alpha_deg") == "alpha" and api_name("width_i_mm") == "width_i"
+    assert spec_name("alpha_mid") == "alpha_deg" and spec_name("rectify.width_ii") == "rectify.width_ii_mm"
+    assert to_api("beta_left_deg", 90.0) == pytest.approx(np.pi / 2)
+    key, value = from_api("alpha", np.array([np.pi / 6]))
+    assert key == "alpha_deg" and value.tolist() == pytest.approx([30.0])
+    assert to_api("tau", 0.001) == 0.001
