@@ -18,7 +18,6 @@ isometry and flatness see it (DESIGN.md, "The trap").
 
 from __future__ import annotations
 
-import functools
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -30,6 +29,7 @@ from .strips import Strips
 
 __all__ = [
     "strip_figures",
+    "ring_figures",
     "Tolerance",
     "DevelopabilityReport",
     "angle_sum_errors",
@@ -48,26 +48,73 @@ class Tolerance:
     crossings: int = 0            #: ruling crossings allowed
 
 
-def _corner_tables(mesh: Mesh):
-    o = mesh.face_offsets
-    sizes = np.diff(o)
-    flat = mesh.face_indices
-    pos = np.arange(len(flat))
-    start = np.repeat(o[:-1], sizes)
-    size = np.repeat(sizes, sizes)
-    prev = flat[start + (pos - start - 1) % size]
-    nxt = flat[start + (pos - start + 1) % size]
-    return flat, prev, nxt
-
-
 def _angles(points, at, a, b):
+    """Corner angles in [0, pi] at ``points[at]`` between the edges to ``points[a]`` and ``points[b]``."""
     u = points[a] - points[at]
     v = points[b] - points[at]
     if u.shape[-1] == 2:
         c = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
     else:
-        c = np.linalg.norm(cross(u, v), axis=-1)
-    return np.arctan2(c, np.einsum("ij,ij->i", u, v))
+        c = np.sqrt((cross(u, v) ** 2).sum(-1))
+    return np.arctan2(c, (u * v).sum(-1))
+
+
+def ring_figures(v2: np.ndarray, v3: np.ndarray, indices: np.ndarray, offsets: np.ndarray,
+                 plane: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The developability figures of polygon faces: the one implementation behind the mesh
+    functions and :func:`strip_figures` (a batch is its members' faces one after another).
+
+    Parameters
+    ----------
+    v2 (V, 2), v3 (V, 3) : the pattern and the folded state
+    indices (sum of face sizes,), offsets (F + 1,) : faces as rings (shapely's ragged layout),
+        each with at least 3 vertices
+    plane (F, 3) : three vertices of each face that define its plane for (6.20)
+
+    Returns
+    -------
+    excess (V,) : sum of a vertex's 2D corner angles minus the sum of its 3D ones (6.19), rad
+    flatness (F,) : largest distance of a face's vertices from its plane (6.20), mm
+    isometry (F,) : largest ``| |p - q|_3D - |p - q|_2D |`` over every vertex pair of a face, mm
+    """
+    sizes = np.diff(offsets)
+    n_f, n_v = len(sizes), len(v3)
+    face = np.repeat(np.arange(n_f), sizes)
+    start = offsets[:-1][face]
+    pos = np.arange(len(indices)) - start
+    size = sizes[face]
+    prev = indices[start + (pos - 1) % size]
+    nxt = indices[start + (pos + 1) % size]
+    excess = (np.bincount(indices, weights=_angles(v2, indices, prev, nxt), minlength=n_v)
+              - np.bincount(indices, weights=_angles(v3, indices, prev, nxt), minlength=n_v))
+
+    p0 = v3[plane[:, 0]]
+    normal = cross(v3[plane[:, 1]] - p0, v3[plane[:, 2]] - p0)
+    norm = np.sqrt((normal ** 2).sum(-1))
+    normal = normal / np.where(norm > 0, norm, 1.0)[:, None]
+    dist = np.abs(((v3[indices] - p0[face]) * normal[face]).sum(-1))
+    flatness = np.maximum.reduceat(dist, offsets[:-1]) if n_f else np.zeros(0)
+
+    isometry = np.zeros(n_f)
+    for s in np.unique(sizes):          # the vertex pairs of faces of s vertices, s (s - 1) / 2 each
+        fs = np.flatnonzero(sizes == s)
+        i, j = np.triu_indices(int(s), 1)
+        a = indices[offsets[fs][:, None] + i]
+        b = indices[offsets[fs][:, None] + j]
+        d3 = np.sqrt(((v3[a] - v3[b]) ** 2).sum(-1))
+        d2 = np.sqrt(((v2[a] - v2[b]) ** 2).sum(-1))
+        isometry[fs] = np.abs(d3 - d2).max(-1)
+    return excess, flatness, isometry
+
+
+def _mesh_rings(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(excess, flatness, isometry) of :func:`ring_figures` for a mesh (cached on it)."""
+    cache = mesh.__dict__.get("_ring_figures")
+    if cache is None:
+        cache = ring_figures(mesh.vertices_2d, mesh.vertices_3d, mesh.face_indices, mesh.face_offsets,
+                             mesh.face_plane)
+        object.__setattr__(mesh, "_ring_figures", cache)
+    return cache
 
 
 def angle_sum_errors(mesh: Mesh) -> np.ndarray:
@@ -78,66 +125,17 @@ def angle_sum_errors(mesh: Mesh) -> np.ndarray:
     (rectification) compares like with like. Where every corner is convex the 2D
     sum is 2 pi and this is the thesis's ``2 pi - sum``.
     """
-    at, prev, nxt = _corner_tables(mesh)
-    ang3 = _angles(mesh.vertices_3d, at, prev, nxt)
-    ang2 = _angles(mesh.vertices_2d, at, prev, nxt)
-    n = len(mesh.vertices_3d)
-    total = np.bincount(at, weights=ang2, minlength=n) - np.bincount(at, weights=ang3, minlength=n)
-    return total[mesh.vertex_interior]
+    return _mesh_rings(mesh)[0][mesh.vertex_interior]
 
 
 def face_flatness(mesh: Mesh) -> np.ndarray:
     """Largest distance of a face's vertices from its plane (6.20), (F,); 0 for triangles."""
-    p = mesh.vertices_3d
-    tri = mesh.face_plane
-    n = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
-    norm = np.linalg.norm(n, axis=1)
-    n = n / np.where(norm > 0, norm, 1.0)[:, None]
-    sizes = mesh.face_sizes
-    face = np.repeat(np.arange(mesh.n_faces), sizes)
-    d = np.abs(np.einsum("ij,ij->i", p[mesh.face_indices] - p[tri[face, 0]], n[face]))
-    out = np.zeros(mesh.n_faces)
-    np.maximum.at(out, face, d)
-    return out
-
-
-def _face_pairs(mesh: Mesh):
-    pairs, owner = [], []
-    for f, verts in enumerate(mesh.faces):
-        i, j = np.triu_indices(len(verts), 1)
-        pairs.append(np.c_[verts[i], verts[j]])
-        owner.append(np.full(len(i), f))
-    return np.concatenate(pairs), np.concatenate(owner)
+    return _mesh_rings(mesh)[1]
 
 
 def face_isometry(mesh: Mesh) -> np.ndarray:
     """Largest length change over all vertex pairs of each face, (F,), mm."""
-    pairs, owner = _face_pairs(mesh)
-    d3 = np.linalg.norm(mesh.vertices_3d[pairs[:, 0]] - mesh.vertices_3d[pairs[:, 1]], axis=1)
-    d2 = np.linalg.norm(mesh.vertices_2d[pairs[:, 0]] - mesh.vertices_2d[pairs[:, 1]], axis=1)
-    out = np.zeros(mesh.n_faces)
-    np.maximum.at(out, owner, np.abs(d3 - d2))
-    return out
-
-
-def _gather(v: np.ndarray, slots: np.ndarray) -> np.ndarray:
-    """``v[..., slots, :]`` for a slot array of any shape."""
-    return np.take(v, slots, axis=-2)
-
-
-def _dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    return sum(u[..., i] * w[..., i] for i in range(u.shape[-1]))
-
-
-def _length(u: np.ndarray) -> np.ndarray:
-    return np.sqrt(_dot(u, u))
-
-
-def _angle(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    return np.arctan2(_length(cross(u, w)), _dot(u, w))
-
-
-_PAIRS = np.array([(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
+    return _mesh_rings(mesh)[2]
 
 
 def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
@@ -158,88 +156,31 @@ def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
 def strip_figures(st: Strips) -> dict[str, np.ndarray]:
     """Developability figures of every member of ``st``, each an array of the batch shape.
 
-    The same quantities as :func:`angle_sum_errors`, :func:`face_flatness` and
-    :func:`face_isometry` on :meth:`Strips.mesh`, computed on the fixed slots
-    for all members at once.
+    :func:`ring_figures` on the faces of every member at once (:meth:`Strips.rings`): the
+    same numbers as :func:`angle_sum_errors`, :func:`face_flatness` and
+    :func:`face_isometry` on :meth:`Strips.mesh`.
     """
     shape = st.batch_shape
     n1 = st.samples + 1
-    v2, v3 = st.x2d, st.x3d
-    active = np.broadcast_to(st.face_active[..., None, :], shape + (2, n1))
-    f = np.arange(n1)
-    between = active & (f > st.a[..., None, None]) & (f < st.b[..., None, None] + 1)
-
-    # isometry: every edge and diagonal of the quads, each computed once
-    P3, P2 = v3[..., : st.n_path, :], v2[..., : st.n_path, :]
-    Q3 = np.stack([_gather(v3, st.left(np.arange(st.n_path))), _gather(v3, st.right(np.arange(st.n_path)))], -3)
-    Q2 = np.stack([_gather(v2, st.left(np.arange(st.n_path))), _gather(v2, st.right(np.arange(st.n_path)))], -3)
-    P3s, P2s = P3[..., None, :, :], P2[..., None, :, :]
-
-    def err(u3, u2):
-        return np.abs(_length(u3) - _length(u2))
-
-    e_crease = err(P3[..., 1:, :] - P3[..., :-1, :], P2[..., 1:, :] - P2[..., :-1, :])[..., None, :]
-    e_rule = err(Q3 - P3s, Q2 - P2s)
-    face_iso = functools.reduce(np.maximum, [
-        e_crease, e_rule[..., :-1], e_rule[..., 1:],
-        err(Q3[..., 1:, :] - Q3[..., :-1, :], Q2[..., 1:, :] - Q2[..., :-1, :]),
-        err(Q3[..., 1:, :] - P3s[..., :-1, :], Q2[..., 1:, :] - P2s[..., :-1, :]),
-        err(Q3[..., :-1, :] - P3s[..., 1:, :], Q2[..., :-1, :] - P2s[..., 1:, :]),
-    ])
-    face_iso = np.where(active, face_iso, 0.0)
-
-    # flatness: distance of the quad's vertices from the plane through the crease edge
-    # and one spoke end (Q_f, or Q_f+1 in the start face, where Q_f is S itself)
-    start = (f == st.a[..., None, None])[..., None]
-    edge = (P3[..., 1:, :] - P3[..., :-1, :])[..., None, :, :]
-    third = np.where(start, Q3[..., 1:, :], Q3[..., :-1, :]) - P3s[..., :-1, :]
-    normal = cross(edge, third)
-    norm = _length(normal)[..., None]
-    normal = normal / np.where(norm > 0, norm, 1.0)
-    p0 = np.broadcast_to(P3s[..., :-1, :], normal.shape)
-    dist = np.maximum(np.abs(_dot(Q3[..., 1:, :] - p0, normal)), np.abs(_dot(Q3[..., :-1, :] - p0, normal)))
-    face_flat = np.where(active, dist, 0.0)
-
-    # corners: isometry to their face's vertices and to each other, distance from its plane
-    n_c = st.corner_side.shape[-1]
-    if n_c:
-        used = st.corner_side >= 0
-        side = np.clip(st.corner_side, 0, 1)
-        c3 = v3[..., 3 * st.n_path:, :]
-        c2 = v2[..., 3 * st.n_path:, :]
-        idx = (side * n1 + st.corner_face)                 # face id, (..., C)
-        slots = st.face_slots[side, st.corner_face]          # (..., C, 4)
-        cq3 = np.take_along_axis(v3[..., None, :, :], slots[..., None], -2)
-        cq2 = np.take_along_axis(v2[..., None, :, :], slots[..., None], -2)
-        e_face = np.abs(np.linalg.norm(c3[..., None, :] - cq3, axis=-1)
-                        - np.linalg.norm(c2[..., None, :] - cq2, axis=-1)).max(-1)
-        same = (idx[..., :, None] == idx[..., None, :]) & used[..., :, None] & used[..., None, :]
-        e_cc = np.abs(np.linalg.norm(c3[..., :, None, :] - c3[..., None, :, :], axis=-1)
-                      - np.linalg.norm(c2[..., :, None, :] - c2[..., None, :, :], axis=-1))
-        e_corner = np.where(used, np.maximum(e_face, np.where(same, e_cc, 0.0).max(-1)), 0.0)
-        cp0 = np.take_along_axis(p0.reshape(shape + (2 * n1, 3)), idx[..., None], -2)
-        cn = np.take_along_axis(normal.reshape(shape + (2 * n1, 3)), idx[..., None], -2)
-        c_flat = np.where(used, np.abs(np.einsum("...i,...i->...", c3 - cp0, cn)), 0.0)
-        lead = np.arange(int(np.prod(shape, dtype=int))).reshape(shape + (1,)) * (2 * n1)
-        flat_iso = face_iso.reshape(-1).copy()
-        flat_fl = face_flat.reshape(-1).copy()
-        np.maximum.at(flat_iso, (lead + idx).reshape(-1), e_corner.reshape(-1))
-        np.maximum.at(flat_fl, (lead + idx).reshape(-1), c_flat.reshape(-1))
-        face_iso = flat_iso.reshape(face_iso.shape)
-        face_flat = flat_fl.reshape(face_flat.shape)
+    members = int(np.prod(shape, dtype=int))
+    table, plane, keep = st.rings
+    n_slots = st.x2d.shape[-2]
+    lead = (np.arange(members) * n_slots).reshape(shape + (1, 1))
+    rows = keep.any(-1)                                          # (..., 2, N+1) active faces
+    indices = (table + lead[..., None])[keep]
+    sizes = keep.sum(-1)[rows]
+    offsets = np.r_[0, np.cumsum(sizes)]
+    excess, flat, iso = ring_figures(st.x2d.reshape(-1, 2), st.x3d.reshape(-1, 3), indices, offsets,
+                                     (plane + lead[..., None])[rows])
+    face_flat = np.zeros(shape + (2, n1))
+    face_iso = np.zeros(shape + (2, n1))
+    face_flat[rows] = flat
+    face_iso[rows] = iso
 
     # angle sums at the crease vertices on the paper (path slots a+1 .. b+1)
-    P = v3[..., : st.n_path, :]
-    lo, hi = [], []
-    for q in (st.left, st.right):
-        Q = _gather(v3, q(np.arange(st.n_path)))
-        lo.append(_angle(P[..., 1:, :] - P[..., :-1, :], Q[..., :-1, :] - P[..., :-1, :]))
-        hi.append(_angle(P[..., :-1, :] - P[..., 1:, :], Q[..., 1:, :] - P[..., 1:, :]))
-    # at path slot p: faces p (angle at its P_p) and p - 1 (angle at its P_p)
-    total = sum(lo_[..., 1:] + hi_[..., :-1] for lo_, hi_ in zip(lo, hi))  # slots 1 .. N
     p = np.arange(1, st.n_path - 1)
     interior = (p >= st.a[..., None] + 1) & (p <= st.b[..., None] + 1)
-    ang = np.where(interior, np.abs(2.0 * np.pi - total), 0.0)
+    ang = np.where(interior, np.abs(excess.reshape(shape + (n_slots,))[..., 1: st.n_path - 1]), 0.0)
 
     def mean_max(values, mask):
         count = mask.sum(axis=tuple(range(len(shape), mask.ndim)))
@@ -247,8 +188,12 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
         vals = np.where(mask, values, 0.0)
         return vals.sum(axis=axes) / np.maximum(count, 1), vals.max(axis=axes, initial=0.0)
 
+    f = np.arange(n1)
+    between = rows & (f > st.a[..., None, None]) & (f < st.b[..., None, None] + 1)
     sides = np.arange(2)
     ang_avg, ang_max = mean_max(ang, interior)
+    P2 = st.x2d[..., : st.n_path, :]
+    Q2 = np.stack([st.x2d[..., st.n_path: 2 * st.n_path, :], st.x2d[..., 2 * st.n_path: 3 * st.n_path, :]], -3)
     cost_a = _cost_a(st, P2, Q2)
     fl_avg, _ = mean_max(face_flat, between)
     left_avg, left_max = mean_max(face_flat, between & (sides == 0)[:, None])

@@ -173,6 +173,49 @@ class Strips:
         return (f >= self.a[..., None]) & (f <= self.b[..., None] + 1)
 
     @cached_property
+    def rings(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The faces of every member as padded rings: ``table (..., 2, N+1, 4+C)`` of vertex
+        slots (counter-clockwise in 2D: the quad's first three corners, the paper corners
+        the face holds in their order along the outline, its fourth corner), ``plane
+        (..., 2, N+1, 3)`` (the face's crease edge and one spoke end, for (6.20)) and
+        ``keep`` (same shape as ``table``): the entries that are part of the face (none
+        for an inactive face slot; the repeated S or E of an end face dropped). Rulings
+        eliminated by rectification are not merged here (see :meth:`mesh`)."""
+        shape, n = self.batch_shape, self.samples
+        a, b = self.a[..., None], self.b[..., None]
+        p = np.arange(n + 2)
+        ends = np.where(p == a, a, np.where(p == b + 2, b + 2, 0))
+        is_end = (p == a) | (p == b + 2)
+        ql = np.where(is_end, ends, self.left(p))           # (..., N+2)
+        qr = np.where(is_end, ends, self.right(p))
+        f = np.arange(n + 1)
+        ff = np.broadcast_to(f, shape + (n + 1,))
+        left = np.stack([ff, ff + 1, ql[..., 1:], ql[..., :-1]], -1)
+        right = np.stack([ff + 1, ff, qr[..., :-1], qr[..., 1:]], -1)
+        base = np.stack([left, right], -3)                  # (..., 2, N+1, 4)
+        third = np.where((f > a)[..., None, :], np.stack([ql[..., :-1], qr[..., :-1]], -2),
+                         np.stack([ql[..., 1:], qr[..., 1:]], -2))
+        plane = np.stack([np.broadcast_to(ff[..., None, :], third.shape),
+                          np.broadcast_to(ff[..., None, :] + 1, third.shape), third], -1)
+        # the corners each face holds, in their order along the ring
+        n_c = self.corner_side.shape[-1]
+        side = self.corner_side
+        row = np.where(side >= 0, side * (n + 1) + self.corner_face, -1)          # (..., C)
+        holds = row[..., None, :] == np.arange(2 * (n + 1))[:, None]              # (..., 2(N+1), C)
+        key = np.where(side == 0, -self.corner_w, self.corner_w)   # left rings run against the outline
+        key = np.where(holds, key[..., None, :], np.inf)
+        order = np.argsort(key, axis=-1, kind="stable")
+        slots = np.where(holds, self.corner(np.arange(n_c)), -1)
+        corners = np.take_along_axis(slots, order, -1).reshape(shape + (2, n + 1, n_c))
+        table = np.concatenate([base[..., :3], corners, base[..., 3:]], -1)
+        keep = table >= 0
+        keep[..., -1] &= table[..., -1] != table[..., 0]
+        keep[..., 2] &= table[..., 2] != table[..., 1]
+        active = (f >= a) & (f <= b + 1)
+        keep &= active[..., None, :, None]
+        return table, plane, keep
+
+    @cached_property
     def crossings(self) -> np.ndarray:
         """Number of crossing ruling pairs, (...)."""
         return self.crossing.sum(axis=(-3, -2, -1))
@@ -221,7 +264,6 @@ class Strips:
         a, b = int(self.a[index]), int(self.b[index])
         corner_side, corner_face = self.corner_side[index], self.corner_face[index]
         corner_w = self.corner_w[index]
-        s_slot, e_slot = a, b + 2
         if self.removed[index][a + 1 : b + 2].any():
             rings, side, kind, plane, between = _merged_rings(self, index, a, b, corner_side,
                                                               corner_face, corner_w)
@@ -230,39 +272,18 @@ class Strips:
             side, kind, between = np.array(side), np.array(kind), np.array(between)
             plane = np.array(plane, dtype=np.int64)
             return self._finish(index, a, b, faces_flat, sizes, side, kind, plane, between)
+        table, planes, keep = (x[index] for x in self.rings)
+        rows = keep.any(-1)                               # (2, N+1): faces a .. b+1 on each side
+        faces_flat = table[keep]
+        sizes = keep.sum(-1)[rows]
+        plane = planes[rows]
         f = np.arange(a, b + 2)
         n_f = len(f)
-        ql = np.where(np.arange(a, b + 3) == s_slot, s_slot, self.left(np.arange(a, b + 3)))
-        qr = np.where(np.arange(a, b + 3) == s_slot, s_slot, self.right(np.arange(a, b + 3)))
-        ql[-1] = qr[-1] = e_slot
-        base = np.concatenate([np.c_[f, f + 1, ql[1:], ql[:-1]], np.c_[f + 1, f, qr[:-1], qr[1:]]])
-        n_c = len(corner_side)
-        padded = np.full((2 * n_f, 4 + n_c), -1, dtype=np.int64)
-        padded[:, :3] = base[:, :3]
-        padded[:, -1] = base[:, 3]
-        used_c = np.flatnonzero(corner_side >= 0)
-        row = corner_side[used_c] * n_f + corner_face[used_c] - a
-        for r in np.unique(row):  # corners of one face, in order along the outline
-            cs = used_c[row == r]
-            cs = cs[np.argsort(corner_w[cs])]
-            if r < n_f:  # left: the ring runs against the outline parameter
-                cs = cs[::-1]
-            padded[r, 3 : 3 + len(cs)] = self.corner(cs)
-        keep = padded >= 0
-        keep[:, -1] &= padded[:, -1] != padded[:, 0]
-        keep[:, 2] &= padded[:, 2] != padded[:, 1]
-        faces_flat = padded[keep]
-        sizes = keep.sum(1)
         side = np.repeat(np.array(["L", "R"]), n_f)
         ends = np.zeros(n_f, dtype=bool)
         ends[0] = not self.start_cut[index]
         ends[-1] |= not self.end_cut[index]
         kind = np.where(np.tile(ends, 2), "flat", "ruled")
-        # the plane of a face: its crease edge and the end of spoke f (spoke f + 1 in the
-        # start face, where spoke f is S itself)
-        third = np.where(np.tile(f > a, 2), np.r_[ql[:-1], qr[:-1]], np.r_[ql[1:], qr[1:]])
-        lo = np.tile(f, 2)
-        plane = np.c_[lo, lo + 1, third]
         between = np.tile((f > a) & (f < b + 1), 2)
         return self._finish(index, a, b, faces_flat, sizes, side, kind, plane, between)
 

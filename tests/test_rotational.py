@@ -3,8 +3,7 @@ metric, keyframe interpolation, isometry of the segments, the optimiser, spec an
 
 import json
 import math
-import subprocess
-import sys
+import os
 import tomllib
 
 import numpy as np
@@ -292,8 +291,22 @@ def test_spec_reads_keyframes():
 # -- CLI ---------------------------------------------------------------------------------------------------
 
 def run_cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "curvedfold.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=1200)
+    """The command in-process through click's CliRunner, run from ``cwd``."""
+    from types import SimpleNamespace
+
+    from click.testing import CliRunner
+
+    from curvedfold.cli import main
+
+    here = os.getcwd()
+    os.chdir(cwd)
+    try:
+        result = CliRunner().invoke(main, list(args))
+    finally:
+        os.chdir(here)
+    if result.exception is not None and not isinstance(result.exception, SystemExit):
+        raise result.exception
+    return SimpleNamespace(returncode=result.exit_code, stdout=result.stdout, stderr=result.stderr)
 
 
 def test_examples_are_bundled_and_valid(tmp_path):
@@ -305,37 +318,79 @@ def test_examples_are_bundled_and_valid(tmp_path):
         assert isinstance(parsed, RotationalSpec) and parsed.design.radius == 300.0
 
 
-def test_cli_writes_every_output_and_they_read_back(tmp_path):
-    from test_exchange import fold_library_check, validate_glb
+SMALL = ('version = 1\nname = "small"\n[rotational]\nsegments = 5\nk2d = [0.001, 0.001]\n'
+         'samples = 40\nframes = {frames}\n')
 
-    (tmp_path / "s.toml").write_text(
-        'version = 1\nname = "small"\n[rotational]\nsegments = 5\nk2d = [0.001, 0.001]\n'
-        'samples = 40\nframes = 4\n')
-    out = run_cli("rotational", "s.toml", "-o", "out", "--collisions", cwd=tmp_path)
-    assert out.returncode == 0, out.stdout + out.stderr
-    assert "keyframe 0" in out.stderr           # progress
-    o = tmp_path / "out"
+
+def _values(v):
+    return "[" + ", ".join(repr(float(x)) for x in v) + "]"
+
+
+def _keyframe_toml(frame, state):
+    values = _values
+    return (f"[[rotational.keyframe]]\nframe = {frame}\nalpha_deg = {values(np.degrees(state.alpha))}\n"
+            f"tau = {values(state.tau)}\npose = {values(state.pose)}\n")
+
+
+def _read_back_outputs(o, frames):
     summary = json.loads((o / "small.gap.json").read_text())
-    assert summary["frames"] == 5 and summary["ok"] and len(summary["frame_reports"]) == 5
+    assert summary["frames"] == frames + 1 and summary["ok"] and len(summary["frame_reports"]) == frames + 1
     assert summary["gap_mean_max_mm"] < 2.5
     rows = summary["frame_reports"]
     assert all(r["collisions"] == 0 and r["boundary_overfolded"] == 0 and r["crossings"] == 0 for r in rows)
     assert rows[0]["boundary_fold_max_deg"] > rows[-2]["boundary_fold_max_deg"] > 0 == rows[-1]["boundary_fold_max_deg"]
+    svg = (o / "small.svg").read_text()
+    assert svg.count("<line") > 0
+    return summary
+
+
+def _validate_files(o, frames):
+    """The GLB files through the Khronos validator, the FOLD files through the FOLD library."""
+    from test_exchange import fold_library_check, validate_glb
+
     for name in ("small.glb", "small.motion.glb"):
         issues = validate_glb(o / name)
         assert issues["numErrors"] == 0, issues
     results = fold_library_check([o / "small.fold", o / "small.motion.fold"])
-    assert [r["frames"] for r in results] == [2, 6] or [r["frames"] for r in results][1] == 5
+    assert [r["frames"] for r in results] == [2, frames + 2] or [r["frames"] for r in results][1] == frames + 1
     for r in results:
         assert r["faces_not_found"] == 0 and r["worst_isometry"] < 1e-2
-    svg = (o / "small.svg").read_text()
-    assert svg.count("<line") > 0
-    # the keyframes found build the same motion again, without optimising
-    again = run_cli("rotational", str(o / "small.keyframes.toml"), "-o", "again", "--no-optimise", cwd=tmp_path)
+
+
+def _rebuilds_the_same_motion(tmp_path, summary):
+    """The keyframes written build the same motion again, without optimising."""
+    again = run_cli("rotational", str(tmp_path / "out" / "small.keyframes.toml"), "-o", "again",
+                    "--no-optimise", cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     redo = json.loads((tmp_path / "again" / "small.gap.json").read_text())
     assert [r["gap_mean"] for r in redo["frame_reports"]] == pytest.approx(
         [r["gap_mean"] for r in summary["frame_reports"]], abs=1e-6)
+
+
+def test_cli_writes_every_output_and_they_read_back(tmp_path):
+    # every frame but the flat one a keyframe given in the spec: the CLI's own path without
+    # the optimiser (which test_cli_optimises_keyframes_then_writes_every_output runs, slow)
+    d = RotationalDesign(n=5, k2d=[0.001, 0.001], samples=40, frames=2)
+    text = SMALL.format(frames=2) + "".join(_keyframe_toml(f, posed(d, folded(a)))
+                                            for f, a in ((0, 40.0), (1, 20.0)))
+    (tmp_path / "s.toml").write_text(text)
+    out = run_cli("rotational", "s.toml", "-o", "out", "--collisions", "--no-optimise", cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    summary = _read_back_outputs(tmp_path / "out", 2)
+    assert summary["keyframes"] == [0, 1, 2]
+    _rebuilds_the_same_motion(tmp_path, summary)
+    _validate_files(tmp_path / "out", 2)
+
+
+@pytest.mark.slow
+def test_cli_optimises_keyframes_then_writes_every_output(tmp_path):
+    (tmp_path / "s.toml").write_text(SMALL.format(frames=4))
+    out = run_cli("rotational", "s.toml", "-o", "out", "--collisions", cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "keyframe 0" in out.stderr           # progress
+    summary = _read_back_outputs(tmp_path / "out", 4)
+    _rebuilds_the_same_motion(tmp_path, summary)
+    _validate_files(tmp_path / "out", 4)
 
 
 def test_rotational_command_refuses_a_core_spec(tmp_path):
