@@ -13,9 +13,11 @@ from ._common import (check_targets, format_list, library_errors, load_spec_file
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
 
 
-def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, method=None) -> tuple[object, list[Path]]:
+def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, method=None,
+              style: str = "import") -> tuple[object, list[Path]]:
     """Build one spec and write its outputs; every output is made before any is written."""
     from curvedfold.exchange import format_for, to_bytes, write_atomic
+    from curvedfold.exchange.svg import print_pattern
 
     from .motion import OUTPUTS as MOTION_OUTPUTS, write_motion
 
@@ -28,7 +30,8 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
                   overwrite)
     with library_errors():
         report = model.report(collisions=True)
-        blobs = [to_bytes(model, format_for(t)) for t in targets]
+        blobs = [print_pattern(model) if style == "print" and format_for(t) == "svg" else
+                 to_bytes(model, format_for(t)) for t in targets]
         motion = spec.fold_motion() if spec.motion is not None else None
     make_folder(out_dir)
     with library_errors():
@@ -47,8 +50,11 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
               callback=format_list(OUTPUTS), help="Outputs to write, comma-separated.")
 @overwrite_option
 @method_option
+@click.option("--style", type=click.Choice(["import", "print"]), default="import", show_default=True,
+              help="NAME.svg: import (Origami Simulator's colours, opacity = fold angle / 180) or"
+                   " print (for people: wide opaque creases, thin light rulings, legend, scale bar).")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print the report tables.")
-def command(specs, out_dir, formats, overwrite, method, quiet):
+def command(specs, out_dir, formats, overwrite, method, style, quiet):
     """Build each SPEC (TOML or JSON) and write its outputs into OUT.
 
     Prints each model's developability table. A spec with a [motion] table
@@ -60,7 +66,7 @@ def command(specs, out_dir, formats, overwrite, method, quiet):
     with progress(specs, "building") as bar:
         for path in bar:
             try:
-                report, targets = build_one(path, out_dir, formats, overwrite, method)
+                report, targets = build_one(path, out_dir, formats, overwrite, method, style)
             except click.ClickException as err:
                 say(f"error: {err.format_message()}")
                 status = max(status, err.exit_code)

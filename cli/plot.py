@@ -10,6 +10,12 @@ from ._common import (check_targets, fail_input, frames_option, library_errors, 
                       make_folder, overwrite_option, say, spec_argument, to_option)
 
 
+#: series styles: the original graph dashed dark grey under the rectified one in blue; frames orange
+BEFORE = {"colour": "#444444", "dash": "5,3"}
+AFTER = {"colour": "#1f5fbf"}
+FRAME = {"colour": "#d95f02"}
+
+
 def added_graphs(spec, index: int, frames: int | None, to: str | None) -> bytes:
     """The graphs of added crease ``index`` (8.1.1: the parameter graphs of an added crease),
     with frames, several frames over each other."""
@@ -58,10 +64,10 @@ def graphs(spec, frames: int | None, to: str | None) -> bytes:
 
     states = []
     if crease.mode == "rectified":
-        states.append(("before rectification", crease.base, 1.0))
-        states.append(("after rectification", crease, 2.0))
+        states.append(("before rectification", crease.base, 1.4, BEFORE))
+        states.append(("after rectification", crease, 2.0, AFTER))
     else:
-        states.append(("design", crease, 2.0))
+        states.append(("design", crease, 2.0, AFTER))
     sections = []
     if crease.mode == "rectified":
         sections = [(a, b, "i") for a, b in crease.rectification.sections()]
@@ -71,13 +77,14 @@ def graphs(spec, frames: int | None, to: str | None) -> bytes:
         fc = motion.frames.crease
         for f in range(motion.n_frames):
             if f:
-                states.append((f"frame {f}" if f in (1, motion.n_frames - 1) else "", fc[f], 0.6))
+                states.append((f"frame {f}" if f in (1, motion.n_frames - 1) else "", fc[f], 0.6, FRAME))
     units = {"k": "1/mm", "k2d": "1/mm", "tau": "1/mm", "alpha": "deg", "beta_L": "deg", "beta_R": "deg"}
-    data = [(label, np.asarray(c.s), series(c), w) for label, c, w in states]
-    panels = [(name, units[name], [(label, s, v[name], w) for label, s, v, w in data]) for name in units]
+    data = [(label, np.asarray(c.s), series(c), w, style) for label, c, w, style in states]
+    panels = [(name, units[name], [(label, s, v[name], w, style) for label, s, v, w, style in data])
+              for name in units]
     title = f"{spec.name}: crease parameters along the arc length"
     if sections:
-        title += " (yellow: section (i), blue: section (ii))"
+        title += " (dark grey: section (i), light grey: section (ii))"
     return parameter_graphs(panels, title=title, sections=sections)
 
 

@@ -97,7 +97,8 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
         key = tuple(r[p] for p in others)
         groups.setdefault(key, []).append(r)
     series = [(", ".join(f"{p}={v:g}" for p, v in zip(others, key)),
-               [r[first] for r in g], [float("nan") if r.get(figure) is None else r[figure] for r in g])
+               [r[first] for r in g], [float("nan") if r.get(figure) is None else r[figure] for r in g],
+               [r.get("ok") is not True for r in g])
               for key, g in list(groups.items())[:10]]
     with library_errors():
         write_atomic(out_dir / "sweep.svg", plot(series, xlabel=first, ylabel=figure,
