@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +12,6 @@ import pytest
 from click.testing import CliRunner
 
 from curvedfold.cli import main
-
-CHECK_JS = Path(__file__).parent / "browser" / "viewer_check.js"
 
 SPEC = """version = 1
 name = "viewed"
@@ -75,61 +71,66 @@ def test_view_refuses_a_wrong_name_and_an_existing_file(tmp_path):
     assert r.exit_code == 2 and ".html" in r.output
 
 
-def browser_env() -> dict:
-    """NODE_PATH with puppeteer-core and the chromium to drive (skip, or fail under CI, without)."""
-    chromium = os.environ.get("CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
-    node = shutil.which("node")
-    candidates = [os.environ.get("CURVEDFOLD_NODE_PATH", ""), os.environ.get("NODE_PATH", ""),
-                  str(Path(__file__).resolve().parents[1] / ".ci" / "node" / "node_modules")]
-    npm = shutil.which("npm")
-    if npm:
-        candidates.append(subprocess.run([npm, "root", "-g"], capture_output=True, text=True).stdout.strip())
-    found = next((c for c in candidates if c and (Path(c) / "puppeteer-core").is_dir()), None)
-    if chromium and node and found:
-        return {**os.environ, "NODE_PATH": found, "CHROMIUM": chromium}
-    missing = ", ".join(n for n, ok in (("chromium", chromium), ("node", node), ("npm's puppeteer-core", found))
-                        if not ok)
-    reason = f"the browser test needs {missing} (.ci/run installs them)"
-    if os.environ.get("CI", "").lower() == "true":
-        pytest.fail(reason)
-    pytest.skip(reason)
-
-
-def stats(path):
+def crop(path, rect):
     from PIL import Image
 
     a = np.asarray(Image.open(path).convert("RGB")).astype(float)
-    return a, (np.abs(a - a[0, 0]).max(axis=-1) > 12).mean()
+    x, y, w, h = (int(round(rect[k])) for k in ("x", "y", "width", "height"))
+    return a[y:y + h, x:x + w]
+
+
+def covered(a):
+    """The share of pixels that differ from the corner's (the background)."""
+    return (np.abs(a - a[0, 0]).max(axis=-1) > 12).mean()
+
+
+RECTS = """const r = (s) => { const b = document.querySelector(s).getBoundingClientRect();
+  return {x: b.x, y: b.y, width: b.width, height: b.height}; };
+return {view: r("#view3d canvas"), pattern: r("#pattern"), label: document.querySelector("#frame-label").textContent,
+        frames: window.curvedfoldViewer.frames};"""
 
 
 @pytest.mark.browser
 @pytest.mark.slow
-def test_the_viewer_in_chromium(tmp_path):
-    """No console error, a canvas that is not blank, a slider that changes the picture, and the
-    mouse orbits. CURVEDFOLD_SCREENSHOTS=DIR keeps the screenshots."""
-    env = browser_env()
+def test_the_viewer_in_chromium(tmp_path, browser, serve_folder):
+    """Through the shared harness (tests/browser): no console or page error, a 3D canvas that is
+    not blank, a slider that changes both pictures, the wheel zooms. CURVEDFOLD_SCREENSHOTS=DIR
+    keeps the screenshots (DIR/viewer-first.png, -last.png, -zoomed.png)."""
     html = write_view(tmp_path, "--frames", "6")
     shots = Path(os.environ.get("CURVEDFOLD_SCREENSHOTS") or tmp_path / "shots")
     shots.mkdir(parents=True, exist_ok=True)
-    run = subprocess.run(["node", str(CHECK_JS), str(html), str(shots)], capture_output=True, text=True,
-                         env=env, timeout=180)
-    assert run.returncode == 0, run.stderr
-    out = json.loads(run.stdout.strip().splitlines()[-1])
-    assert out["errors"] == [], out["errors"]
-    assert out["frames"] == 6
-    by = {s["name"]: s for s in out["shots"]}
-    first, covered = stats(by["first"]["canvas"])
-    assert covered > 0.05, f"the 3D view is blank ({covered:.1%} of it differs from the background)"
-    assert first.std() > 5
-    # the model's colours are there: the valley crease's blue and the sheet
-    assert np.any(np.all(np.abs(first - [31, 95, 191]) < 40, axis=-1))
-    _, covered_2d = stats(by["first"]["pattern"])
-    assert covered_2d > 0.2
-    last, _ = stats(by["last"]["canvas"])
-    assert by["last"]["label"].startswith("frame 5 of 5")
-    assert np.abs(first - last).mean() > 1.0, "moving the slider did not change the 3D picture"
-    last_2d, _ = stats(by["last"]["pattern"])
-    first_2d, _ = stats(by["first"]["pattern"])
-    assert np.abs(first_2d - last_2d).mean() > 0.3, "the rulings of the 2D pattern did not move"
-    orbited, _ = stats(by["orbited"]["canvas"])
-    assert np.abs(orbited - last).mean() > 1.0, "dragging did not orbit the view"
+    first, last, zoomed = (str(shots / f"viewer-{n}.png") for n in ("first", "last", "zoomed"))
+    base = serve_folder(tmp_path)
+    out = browser.run(f"{base}/{html.name}", [
+        {"wait": "window.curvedfoldViewer !== undefined"},
+        {"sleep_ms": 300},
+        {"eval": RECTS, "name": "first"},
+        {"screenshot": first},
+        {"eval": """const s = document.querySelector("#frame"); s.value = s.max;
+                    s.dispatchEvent(new Event("input", {bubbles: true}));""", "name": "moved"},
+        {"sleep_ms": 300},
+        {"eval": RECTS, "name": "last"},
+        {"screenshot": last},
+        {"eval": """const c = document.querySelector("#view3d canvas"); const b = c.getBoundingClientRect();
+                    for (let i = 0; i < 5; i++) c.dispatchEvent(new WheelEvent("wheel", {deltaY: -200, deltaMode: 0,
+                      clientX: b.x + b.width / 2, clientY: b.y + b.height / 2, bubbles: true, cancelable: true}));""",
+         "name": "zoom"},
+        {"sleep_ms": 300},
+        {"screenshot": zoomed},
+    ], viewport=(1400, 800))
+    assert out["ok"], out.get("error")
+    assert out["console_errors"] == [] and out["page_errors"] == [], out
+    r0, r1 = out["results"]["first"], out["results"]["last"]
+    assert r0["frames"] == 6 and r1["label"].startswith("frame 5 of 5")
+    view0 = crop(first, r0["view"])
+    share = covered(view0)
+    assert share > 0.05, f"the 3D view is blank ({share:.1%} of it differs from the background)"
+    assert view0.std() > 5
+    assert np.any(np.all(np.abs(view0 - [31, 95, 191]) < 40, axis=-1)), "no valley-blue crease in 3D"
+    pattern0 = crop(first, r0["pattern"])
+    assert covered(pattern0) > 0.2
+    view1, pattern1 = crop(last, r1["view"]), crop(last, r1["pattern"])
+    assert np.abs(view0 - view1).mean() > 1.0, "moving the slider did not change the 3D picture"
+    assert np.abs(pattern0 - pattern1).mean() > 0.3, "the rulings of the 2D pattern did not move"
+    view2 = crop(zoomed, r1["view"])
+    assert covered(view2) > covered(view1) * 1.1, "the wheel did not zoom in"
