@@ -84,8 +84,15 @@ class _Plain:
 
 
 def load(path: Path, method: str | None = None):
-    """Read a spec file as a FoldModel; errors name the file and field."""
-    return load_spec_file(path, method).model()
+    """Read a spec file and build its model (see :func:`model_of`); errors name the file and field."""
+    return model_of(load_spec_file(path, method))
+
+
+def model_of(spec):
+    """The spec's model, built; an added crease's optimisation shows its evaluations on a
+    terminal; errors as one line (exit 2 naming the field, 1 for a design that fails)."""
+    with library_errors(), optimisation_progress(Path(spec.source)) as hook:
+        return spec.model(progress=hook)
 
 
 def load_spec_file(path: Path, method: str | None = None):
@@ -99,7 +106,7 @@ def load_spec_file(path: Path, method: str | None = None):
 
     from curvedfold.spec import RotationalSpec
 
-    with library_errors(), optimisation_progress(path):
+    with library_errors():
         spec = read_spec(path)
     if isinstance(spec, RotationalSpec):
         raise BadInput(f"{path}: rotational: a rotational design; build it with `curvedfold rotational`")
@@ -108,21 +115,19 @@ def load_spec_file(path: Path, method: str | None = None):
 
 @contextmanager
 def optimisation_progress(path: Path):
-    """Report an added crease's optimisation on stderr when it is a terminal."""
+    """A progress hook for an added crease's optimisation, showing it on stderr when that
+    is a terminal (None otherwise); the line is cleared at the end."""
     if not sys.stderr.isatty():
-        yield
+        yield None
         return
-    from curvedfold.multicrease import OPTIMISATION_PROGRESS
 
     def hook(crease, done, limit):
         click.echo(f"\r{path.name}: optimising crease[{crease}]: {done} evaluations (at most"
                    f" {limit})", nl=False, err=True)
 
-    token = OPTIMISATION_PROGRESS.set(hook)
     try:
-        yield
+        yield hook
     finally:
-        OPTIMISATION_PROGRESS.reset(token)
         click.echo("\r\033[K", nl=False, err=True)
 
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, format_list, library_errors, load_spec_file, make_folder,
+from ._common import (check_targets, format_list, library_errors, load_spec_file, model_of, make_folder,
                       method_option, outputs, overwrite_option, progress, say, specs_argument)
 
 #: --format name -> file suffix
@@ -22,7 +22,7 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
     from .motion import OUTPUTS as MOTION_OUTPUTS, write_motion
 
     spec = load_spec_file(path, method)
-    model = spec.model()
+    model = model_of(spec)
     targets = outputs(out_dir, model.name, [OUTPUTS[f] for f in formats], source=path)
     motion_formats = [f for f in formats if f in MOTION_OUTPUTS]
     check_targets(targets + outputs(out_dir, model.name, [MOTION_OUTPUTS[f] for f in motion_formats

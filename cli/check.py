@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from ._common import (library_errors, load_spec_file, method_option, motion_collisions, progress,
+from ._common import (library_errors, load_spec_file, model_of, method_option, motion_collisions, progress,
                       say, specs_argument)
 
 
@@ -34,7 +34,7 @@ def command(specs, as_json, junit, method):
             try:
                 spec = load_spec_file(path, method)
                 with library_errors():
-                    report = spec.model().report(collisions=True)
+                    report = model_of(spec).report(collisions=True)
                     motion = spec.fold_motion() if spec.motion is not None else None
                     if motion is not None:
                         motion_collisions(motion, "motion frames")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, format_list, frames_option, library_errors, load_spec_file,
+from ._common import (check_targets, format_list, frames_option, library_errors, load_spec_file, model_of,
                       make_folder, method_option, motion_collisions, outputs, overwrite_option, say,
                       spec_argument, to_option)
 
@@ -63,6 +63,7 @@ def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method
     FOLD, a filmstrip of the crease pattern with the rulings of each frame, and the
     per-frame report. Exit 0 when written (1 if the model cannot be built, 2 on bad input)."""
     parsed = load_spec_file(spec, method)
+    model_of(parsed)  # built first: an added crease's optimisation shows its progress
     with library_errors():
         motion = parsed.fold_motion(frames=frames, to=to,
                                     alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))

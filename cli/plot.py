@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from ._common import (check_targets, fail_input, frames_option, library_errors, load_spec_file,
+from ._common import (check_targets, fail_input, frames_option, library_errors, load_spec_file, model_of,
                       make_folder, overwrite_option, say, spec_argument, to_option)
 
 
@@ -19,18 +19,14 @@ FRAME = {"colour": "#d95f02"}
 def added_graphs(spec, index: int, frames: int | None, to: str | None) -> bytes:
     """The graphs of added crease ``index`` (8.1.1: the parameter graphs of an added crease),
     with frames, several frames over each other."""
-    import numpy as np
-
     from curvedfold.exchange.svg import parameter_graphs
+    from curvedfold.multicrease import Sheet
+    from curvedfold.series import UNITS as units, added_series as series
 
-    sheet = spec.model()
-    if not hasattr(sheet, "geometries") or not 1 <= index <= len(sheet.geometries):
-        n = len(getattr(sheet, "geometries", ()))
+    sheet = model_of(spec)
+    n = len(sheet.geometries) if isinstance(sheet, Sheet) else 0
+    if not 1 <= index <= n:
         fail_input(f"{spec.source}: --crease {index}: the spec has creases 0 to {n}")
-
-    def series(g):
-        return {"k": g.k, "k2d": g.k2d, "tau": g.tau, "alpha": np.degrees(g.alpha),
-                "beta_L": np.degrees(g.beta_left), "beta_R": np.degrees(g.beta_right)}
 
     states = [("design", sheet.geometries[index - 1], 2.0)]
     if frames:
@@ -39,7 +35,6 @@ def added_graphs(spec, index: int, frames: int | None, to: str | None) -> bytes:
             if f:
                 states.append((f"frame {f}" if f in (1, motion.n_frames - 1) else "",
                                frame.geometries[index - 1], 0.6))
-    units = {"k": "1/mm", "k2d": "1/mm", "tau": "1/mm", "alpha": "deg", "beta_L": "deg", "beta_R": "deg"}
     data = [(label, g.s, series(g), w) for label, g, w in states]
     panels = [(name, units[name], [(label, s, v[name], w) for label, s, v, w in data]) for name in units]
     return parameter_graphs(panels, title=f"{spec.name}: added crease[{index}] along its arc length"
@@ -51,16 +46,10 @@ def graphs(spec, frames: int | None, to: str | None) -> bytes:
     import numpy as np
 
     from curvedfold.exchange.svg import parameter_graphs
-    from curvedfold.rulings import ruling_angles
+    from curvedfold.series import UNITS as units, crease_series as series
 
-    model = spec.model()
+    model = model_of(spec)
     crease = model.crease
-
-    def series(c):
-        p = c.params
-        bl, br = ruling_angles(p["k"], p["tau"], p["alpha"], p["dalpha"])
-        return {"k": p["k"], "k2d": p["k2d"], "tau": p["tau"], "alpha": np.degrees(p["alpha"]),
-                "beta_L": np.degrees(bl), "beta_R": np.degrees(br)}
 
     states = []
     if crease.mode == "rectified":
@@ -78,7 +67,6 @@ def graphs(spec, frames: int | None, to: str | None) -> bytes:
         for f in range(motion.n_frames):
             if f:
                 states.append((f"frame {f}" if f in (1, motion.n_frames - 1) else "", fc[f], 0.6, FRAME))
-    units = {"k": "1/mm", "k2d": "1/mm", "tau": "1/mm", "alpha": "deg", "beta_L": "deg", "beta_R": "deg"}
     data = [(label, np.asarray(c.s), series(c), w, style) for label, c, w, style in states]
     panels = [(name, units[name], [(label, s, v[name], w, style) for label, s, v, w, style in data])
               for name in units]

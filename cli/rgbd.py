@@ -10,7 +10,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ._common import (BadInput, check_targets, fail_input, library_errors, load_spec_file,
+from ._common import (BadInput, check_targets, fail_input, library_errors, load_spec_file, model_of,
                       overwrite_option, progress, say)
 from .pattern import dot_seed_option, dots_option, make_pattern, parse_dots, pitch_option
 
@@ -96,7 +96,7 @@ def synth(spec, camera, out_dir, frame, to, frames, noise_mm, tilt_deg, azimuth_
 
     rig = _rig(camera)
     s = load_spec_file(spec)
-    model = s.model()
+    model = model_of(s)
     pattern = make_pattern(model, dots, dot_seed, pitch_mm)
     mesh = None
     if frame is not None:
@@ -209,7 +209,7 @@ def _load_capture(capture: Path, camera: Path | None, spec: Path, dots: str, dot
     rig = _rig(camera)
     with library_errors():
         rgb, depth, pattern, truth = read_capture(capture, rig)
-    model = load_spec_file(spec).model()
+    model = model_of(load_spec_file(spec))
     if pattern is not None:
         try:
             pattern = DotPattern.from_dict(pattern)

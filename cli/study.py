@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 import click
 
@@ -21,54 +20,15 @@ def _samples(ctx, param, value):
 
 
 def study(model, samples: list[int]):
-    """Reports of ``model`` rebuilt at each number of samples."""
+    """Reports of ``model`` rebuilt at each number of samples, with a progress bar."""
+    from curvedfold.study import at_samples
+
     reports = []
     with progress(samples, "resolutions") as bar:
         for n in bar:
-            primary = model.model if hasattr(model, "added") else model  # a Sheet: its primary
-            m = primary.replace(creases=tuple(c.replace(samples=n) for c in primary.creases))
-            if primary is not model:
-                m = model.replace(model=m)
             with library_errors():
-                reports.append(m.report())
+                reports.append(at_samples(model, n).report())
     return reports
-
-
-def orders(samples, values):
-    """Observed convergence orders ``log(e0 / e1) / log(h0 / h1)`` between resolutions."""
-    out = []
-    for (n0, v0), (n1, v1) in zip(zip(samples, values), zip(samples[1:], values[1:])):
-        ok = v0 > 0 and v1 > 0 and n1 != n0
-        out.append(math.log(v0 / v1) / math.log((n1 - 1) / (n0 - 1)) if ok else float("nan"))
-    return out
-
-
-def _order_row(samples, values) -> str:
-    cells = [""] + [f"{o:.2f}" for o in orders(samples, values)]
-    return "order".ljust(16) + "".join(f"{c:>12}" for c in cells)
-
-
-def table(samples, reports) -> str:
-    """The study as text: average and maximum per resolution, with observed orders."""
-    rows = [
-        ("Angle-sum error (6.19) [rad]", "angle_sum_avg", "angle_sum_max"),
-        ("Flatness of quads (6.20) [mm]", "flatness_avg", "flatness_max"),
-    ]
-    head = "resolution".ljust(16) + "".join(f"{n:>12d}" for n in samples)
-    lines = []
-    for title, avg, mx in rows:
-        lines += [title, head]
-        for label, key in (("average", avg), ("maximum", mx)):
-            vals = [getattr(r, key) for r in reports]
-            lines.append(label.ljust(16) + "".join(f"{v:>12.2e}" for v in vals))
-        lines += [_order_row(samples, [getattr(r, mx) for r in reports]), ""]
-    iso = [r.isometry_max for r in reports]
-    lines += ["Isometry to the 2D pattern (edges and diagonals) [mm]", head,
-              "maximum".ljust(16) + "".join(f"{v:>12.2e}" for v in iso),
-              _order_row(samples, iso),
-              "", "Ruling crossings", head,
-              "count".ljust(16) + "".join(f"{r.crossings:>12d}" for r in reports)]
-    return "\n".join(lines)
 
 
 @click.command("study")
@@ -88,4 +48,6 @@ def command(spec, samples, as_json, method):
                               indent=2, allow_nan=False))
     else:
         click.echo(f"{model.name}: resolution study")
-        click.echo(table(samples, reports))
+        from curvedfold.study import study_table
+
+        click.echo(study_table(samples, reports))

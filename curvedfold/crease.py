@@ -37,7 +37,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
@@ -48,6 +48,9 @@ from .geometry import (
     spline_weights,
     spline_weights_at,
 )
+
+if TYPE_CHECKING:
+    from .rectify import Rectification
 
 __all__ = ["Crease", "MODES", "MODE_FIELDS"]
 
@@ -105,7 +108,7 @@ class Crease:
     assignment: str = "mountain"
     alpha_mid: np.ndarray | None = None
     base: "Crease | None" = None   #: the design a "frames" or "rectified" crease is derived from
-    rectification: object = None   #: the sections and blends of a "rectified" crease
+    rectification: Rectification | None = None   #: the sections and blends of a "rectified" crease
 
     # -- constructors -------------------------------------------------------------
     @classmethod

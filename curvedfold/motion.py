@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +28,10 @@ from .collision import self_intersections
 from .developability import DevelopabilityReport
 from .errors import GeometryError
 from .mesh import Mesh
+
+if TYPE_CHECKING:
+    from .contracts import Model
+    from .model import FoldModel
 
 __all__ = ["FoldMotion", "fold_motion"]
 
@@ -38,8 +43,8 @@ class FoldMotion:
     ``t (F,)`` runs from 0 (the design) to 1 (flat, or ``alpha_max``).
     """
 
-    model: object
-    frames: object
+    model: Model        #: the design: a FoldModel, or a Sheet for a SheetMotion
+    frames: FoldModel   #: every frame, batched
     t: np.ndarray
     to: str
     alpha_max: float

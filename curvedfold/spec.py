@@ -16,9 +16,9 @@ import json
 import math
 import re
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -27,6 +27,11 @@ from .developability import Tolerance
 from .errors import GeometryError, SpecError
 from .exchange._common import read_bytes
 from .paper import Paper
+
+if TYPE_CHECKING:
+    from .model import FoldModel
+    from .multicrease import Sheet
+    from .rotational import RotationalDesign
 
 __all__ = ["Spec", "RotationalSpec", "load_spec", "read_spec", "read_spec_data", "spec_from_dict",
            "SPEC_VERSION", "NAME_MAX", "check_name", "name_problem", "MAX_DEPTH"]
@@ -583,33 +588,45 @@ class Spec:
     method: str = "analytic"    #: [mesh] method: "analytic" or "exact"
     added: tuple = ()           #: added creases (crease[1], ...), :class:`~curvedfold.multicrease.AddedCrease`
     trims: tuple = ()           #: [[trim]] curves, :class:`~curvedfold.multicrease.Trim`
+    _sheet: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    def model(self):
+    def model(self, *, progress: Callable | None = None) -> FoldModel | Sheet:
         """The :class:`~curvedfold.model.FoldModel` this spec describes, or a
-        :class:`~curvedfold.multicrease.Sheet` when it has added creases or trims."""
+        :class:`~curvedfold.multicrease.Sheet` when it has added creases or trims.
+
+        Reading a spec builds nothing; a sheet is built here, once per spec (a later call
+        returns the same sheet): its added creases' optimisations run now, calling
+        ``progress(crease_index, evaluations, max_evaluations)`` now and then, and an added
+        crease or trim that cannot be built is a :class:`SpecError` naming its field.
+        """
         from .model import FoldModel
 
         model = FoldModel(self.paper, self.creases, name=self.name, tolerance=self.tolerance,
                           method=self.method)
         if not self.added and not self.trims:
             return model
-        from .multicrease import Sheet
+        if "built" not in self._sheet:
+            from .multicrease import Sheet
 
-        built = self.__dict__.get("_sheet")  # the sheet built when the spec was checked
-        if built is not None and built.model.method == model.method:
-            return built
-        return Sheet(model, self.added, self.trims)
+            sheet = Sheet(model, self.added, self.trims)
+            try:
+                sheet.build(progress=progress)
+            except GeometryError as err:
+                raise SpecError(err.detail, source=self.source, path=err.field or "crease") from err
+            self._sheet["built"] = sheet
+        return self._sheet["built"]
 
-    def fold_motion(self, **overrides):
+    def fold_motion(self, *, progress: Callable | None = None, **overrides):
         """The :class:`~curvedfold.motion.FoldMotion` of the [motion] table (or defaults),
-        with keyword overrides ``frames``, ``to``, ``alpha_max``."""
+        with keyword overrides ``frames``, ``to``, ``alpha_max``; ``progress`` as in
+        :meth:`model`."""
         settings = {"frames": 20, "to": "flat", "alpha_max": math.radians(89.0)}
         settings.update(self.motion or {})
         settings.update({k: v for k, v in overrides.items() if v is not None})
         samples = max(c.samples for c in self.creases)
         check_frames(settings["frames"], samples, source=self.source,
                      path="frames" if overrides.get("frames") is not None else "motion.frames")
-        return self.model().motion(**settings)
+        return self.model(progress=progress).motion(**settings)
 
 
 def _too_deep(data: Any, limit: int = MAX_DEPTH) -> bool:
@@ -664,7 +681,7 @@ class RotationalSpec:
     :mod:`curvedfold.rotational` and ``curvedfold rotational``."""
 
     name: str
-    design: object
+    design: RotationalDesign
     source: str = "<spec>"
 
     def model(self):
@@ -808,13 +825,6 @@ def _spec(data: Any, source: str):
     method = _table("mesh", data.get("mesh", {}), _MESH).get("method", "analytic")
     spec = Spec(name=name, paper=paper, creases=creases, tolerance=tol, source=source,
                 motion=motion, method=method, added=added, trims=trims)
-    if added or trims:  # build the sheet now, so that a bad added crease or trim is a spec error
-        sheet = spec.model()
-        try:
-            sheet._built  # noqa: B018
-        except GeometryError as err:
-            raise _Invalid(err.field or "crease", err.detail) from err
-        object.__setattr__(spec, "_sheet", sheet)  # and keep it (an optimisation runs once)
     return spec
 
 

@@ -398,7 +398,7 @@ def bad(change) -> str:
     data = example("three-creases")
     change(data)
     with pytest.raises(SpecError) as err:
-        spec_from_dict(data, source="three.toml")
+        spec_from_dict(data, source="three.toml").model()
     message = str(err.value)
     assert "\n" not in message and message.startswith("three.toml: ")
     return message
@@ -480,7 +480,7 @@ def test_added_creases_on_the_exact_primary():
     # the primary's faces away from the added creases are the exact construction's: planar
     # to rounding (those cut by an added crease hold its points on the smooth curve)
     mesh = sheet.mesh()
-    paths = sheet._built[3]
+    paths = sheet.build().paths
     on_added = np.zeros(len(mesh.vertices_2d), dtype=bool)
     on_added[np.concatenate([paths[1], paths[2]])] = True
     touches = np.add.reduceat(on_added[mesh.face_indices], mesh.face_offsets[:-1]) > 0
@@ -519,11 +519,10 @@ def test_random_added_creases_build_or_say_why(offset, bend, side):
 
 def test_optimisation_reports_progress_to_a_hook():
     calls = []
-    token = mc.OPTIMISATION_PROGRESS.set(lambda crease, done, limit: calls.append((crease, done, limit)))
-    try:
-        sheet = spec_from_dict(example("added-optimize"), source="x.toml").model()
-    finally:
-        mc.OPTIMISATION_PROGRESS.reset(token)
+    spec = spec_from_dict(example("added-optimize"), source="x.toml")
+    assert not calls and "built" not in spec._sheet   # reading a spec builds nothing
+    sheet = spec.model(progress=lambda crease, done, limit: calls.append((crease, done, limit)))
+    assert spec.model() is sheet                       # built once
     assert calls and all(c == 1 and lim == 4000 for c, _, lim in calls)
     assert [d for _, d, _ in calls] == sorted(d for _, d, _ in calls)
     assert calls[-1][1] <= sheet.optimisations[0].evaluations

@@ -7,19 +7,19 @@ from pathlib import Path
 
 import numpy as np
 
+from ..contracts import Model, is_motion
 from ..errors import ExportError, SpecError
+from ..mesh import Mesh
+
+__all__ = ["is_motion", "finite_mesh", "normalised_uv", "read_bytes", "model_name", "dumps_toml"]
 
 
-def is_motion(obj) -> bool:
-    """A FoldMotion (its frames go to one animated or multi-frame file)."""
-    return hasattr(obj, "meshes") and hasattr(obj, "frames")
-
-
-def finite_mesh(model):
-    """The model's mesh, checked to hold no NaN or infinity."""
-    mesh = model.mesh() if hasattr(model, "mesh") else model
-    for name in ("vertices_2d", "vertices_3d", "edge_fold_angle"):
-        if not np.all(np.isfinite(getattr(mesh, name))):
+def finite_mesh(model: Model | Mesh) -> Mesh:
+    """The model's mesh (or the mesh itself), checked to hold no NaN or infinity."""
+    mesh = model if isinstance(model, Mesh) else model.mesh()
+    for values, name in ((mesh.vertices_2d, "vertices_2d"), (mesh.vertices_3d, "vertices_3d"),
+                         (mesh.edge_fold_angle, "edge_fold_angle")):
+        if not np.all(np.isfinite(values)):
             raise ExportError(f"the mesh has non-finite {name}; nothing written")
     return mesh
 
@@ -40,7 +40,8 @@ def read_bytes(path: str | Path, what: str = "file") -> bytes:
 
 
 def model_name(model) -> str:
-    return getattr(model, "name", "model")
+    """The design's name, "model" for a bare mesh."""
+    return "model" if isinstance(model, Mesh) else model.name
 
 
 def _value(v) -> str:

@@ -7,14 +7,16 @@ import csv
 import io
 import json
 
+from ..developability import DevelopabilityReport
 from ._common import is_motion
 
 
 def to_bytes(model) -> bytes:
+    """A motion's summary, or a model's (or a report's own) report, as JSON."""
     if is_motion(model):
         data = model.summary()
     else:
-        report = model.report() if hasattr(model, "report") else model
+        report = model if isinstance(model, DevelopabilityReport) else model.report()
         data = report.to_dict()
     return (json.dumps(data, indent=2, allow_nan=False) + "\n").encode()
 

@@ -98,10 +98,10 @@ from .geometry import (
     added_geometry,
 )
 from .assembly import _add_crease, _Assembly, _flat_polygons, _polygons, _signed_area, _trim_path
-from .optimise import _ALPHA_LIMIT, OPTIMISATION_PROGRESS, Optimisation, _costs_of, optimize, try_move
+from .optimise import _ALPHA_LIMIT, Optimisation, _costs_of, optimize, try_move
 from .report import SheetReport, _sheet_report
 from .motion import SheetMotion
-from .sheet import Sheet
+from .sheet import Sheet, SheetBuild
 from ._vectors import _cross2, _unit
 
 __all__ = [

@@ -20,7 +20,7 @@ class SheetMotion(FoldMotion):
     """The fold motion of a whole sheet: ``frames`` are the primary's frames (a batched
     FoldModel), :attr:`sheets` the whole sheet in every frame."""
 
-    primary: object = None
+    primary: FoldMotion | None = None
 
     @cached_property
     def _flat_limits(self) -> tuple:
@@ -45,7 +45,7 @@ class SheetMotion(FoldMotion):
                 flat = bool(np.all(np.asarray(frame.crease.alpha) == 0.0))
                 out.append(replace(self.model, model=frame,
                                    flat_limits=self._flat_limits if flat else ()))
-                out[-1]._built  # noqa: B018  (build now: name the frame that fails)
+                out[-1].build()  # now, so that an error names the frame that fails
             except GeometryError as err:
                 raise GeometryError(f"frame {f} (t = {self.t[f]:.3g}): {err.detail}",
                                     field=err.field) from err

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -52,11 +51,6 @@ def _costs_of(crease: AddedCrease, inner: Surface, paper, index: int, names) -> 
 
 #: |alpha| an optimisation may not reach (a crease folded nearly flat onto itself)
 _ALPHA_LIMIT = math.radians(85.0)
-
-
-#: called as ``hook(crease_index, evaluations, max_evaluations)`` while a Sheet optimises
-#: an added crease (a CLI sets it to show progress; the library itself never prints)
-OPTIMISATION_PROGRESS: ContextVar = ContextVar("curvedfold_optimisation_progress", default=None)
 
 
 def try_move(crease: AddedCrease, inner: Surface, paper, *, point: int, delta, cost: str = "crossing",

@@ -161,7 +161,8 @@ def _added_entry(g, opt, mesh, paths, ang_all, flat, crossings, areas) -> dict:
 def _sheet_report(sheet: Sheet, tol, collisions: bool) -> SheetReport:
     """The whole sheet's report: the core's figures over its mesh, and one entry per crease
     (:func:`_primary_entry`, :func:`_added_entry`)."""
-    mesh, geos, opts, paths = sheet._built
+    built = sheet.build()
+    mesh, geos, opts, paths = built.mesh, built.geometries, built.optimisations, built.paths
     primary = sheet.primary
     base = primary.report(tolerance=tol)
     ang = angle_sum_errors(mesh)

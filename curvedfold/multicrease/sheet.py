@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -10,16 +10,31 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import split
 
 from ..errors import GeometryError
+from ..mesh import Mesh
+from ..model import FoldModel
 from ..motion import fold_motion
 from ..paper import Paper
 from ._vectors import _unit
 from .assembly import _add_crease, _Assembly, _trim_path
 from .crossings import _segments_cross
-from .design import _primary_surfaces
+from .design import AddedCrease, Trim, _primary_surfaces
 from .geometry import AddedGeometry, added_geometry
 from .motion import SheetMotion
-from .optimise import OPTIMISATION_PROGRESS, optimize
+from .optimise import Optimisation, optimize
 from .report import SheetReport, _sheet_report
+
+
+@dataclass(frozen=True, eq=False)
+class SheetBuild:
+    """A sheet as built (:meth:`Sheet.build`)."""
+
+    mesh: Mesh
+    #: the added creases computed on their surfaces, in order (crease 1, 2, ...)
+    geometries: tuple[AddedGeometry, ...]
+    #: what each added crease's ``optimize`` did (None where it had none)
+    optimisations: tuple[Optimisation | None, ...]
+    #: crease index -> the mesh's vertex ids along that crease
+    paths: dict[int, np.ndarray]
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,11 +55,12 @@ class Sheet:
     'valley'
     """
 
-    model: object
-    added: tuple = ()
-    trims: tuple = ()
+    model: FoldModel
+    added: tuple[AddedCrease, ...] = ()
+    trims: tuple[Trim, ...] = ()
     #: per added crease, the ``flat_limit`` of :func:`added_geometry` (a motion's flat end)
     flat_limits: tuple = ()
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def name(self) -> str:
@@ -100,77 +116,34 @@ class Sheet:
         except GeometryError as err:
             raise GeometryError(err.detail, field="trim") from err
 
-    @cached_property
-    def _built(self):
-        # Trims (8.1.4) make the sheet smaller before anything is cast onto it: every ruling
-        # then ends on the trimmed outline, so no face is cut afterwards (a face whose rulings
-        # cross would have no consistent fold after a cut).
-        model = self.primary
-        paper = model.paper
-        asm = _Assembly(paper, model.mesh())
-        surfaces = _primary_surfaces(model)
-        carried: dict = {}
-        geos, opts = [], []
-        for j, ac in enumerate(self.added, start=1):
-            fp = f"crease[{j}]"
-            if not (isinstance(ac.on, (int, np.integer)) and 0 <= ac.on < j):
-                raise GeometryError(f"expected the index of an earlier crease (0 to {j - 1}), got"
-                                    f" {ac.on!r}", field=f"{fp}.on")
-            key = (int(ac.on), ac.side)
-            if key in carried:
-                raise GeometryError(f"crease[{ac.on}]'s {ac.side} surface already carries"
-                                    f" crease[{carried[key]}]; a crease beyond it lies on that one"
-                                    f" (on = {carried[key]})", field=f"{fp}.on")
-            if key not in surfaces:
-                other = "left" if ac.side == "right" else "right"
-                raise GeometryError(f"crease[{ac.on}] has no surface of its own on its {ac.side}"
-                                    f" side (that side faces the crease it lies on); expected"
-                                    f" side = {other!r}", field=f"{fp}.side")
-            inner = surfaces[key]
-            faces = asm.faces_of(*key)
-            if ac.optimize:
-                settings = dict(ac.optimize)
-                hook = OPTIMISATION_PROGRESS.get()
-                if hook is not None:
-                    limit = settings.get("max_evaluations", 4000)
-                    settings["progress"] = lambda n, j=j, limit=limit: hook(j, n, limit)
-                res = optimize(ac, inner, paper, index=j, cost=settings.pop("cost", "crossing"),
-                               **settings)
-                opts.append(res)
-                ac = replace(ac, control_points=res.control_points, optimize=None)
-            else:
-                opts.append(None)
-            limit = self.flat_limits[j - 1] if j - 1 < len(self.flat_limits) else None
-            geo = added_geometry(j, ac, inner, paper, lift=lambda p, f=faces: asm.lift(p, f),
-                                 others=(asm.seg_a, asm.seg_b, asm.seg_crease), flat_limit=limit,
-                                 field_path=fp)
-            hit = _segments_cross(geo.x2d, asm.seg_a, asm.seg_b)
-            if len(hit):
-                raise GeometryError(f"the crease crosses crease[{asm.seg_crease[int(hit[0, 1])]}]",
-                                    field=f"{fp}.points")
-            _add_crease(asm, geo, faces)
-            carried[key] = j
-            surfaces[(j, ac.side)] = geo.outer
-            geos.append(geo)
-        mesh, remap = asm.mesh()
-        paths = {j: remap[ids][remap[ids] >= 0] for j, ids in asm.paths.items()}
-        return mesh, tuple(geos), tuple(opts), paths
+    def build(self, *, progress=None) -> SheetBuild:
+        """The sheet built (once; later calls return the same result): its mesh, the added
+        creases computed on their surfaces, what each one's ``optimize`` did.
+
+        An added crease with ``optimize`` settings is optimised here (:func:`optimize`);
+        ``progress(crease_index, evaluations, max_evaluations)`` is called now and then
+        while it runs. Raises :class:`~curvedfold.errors.GeometryError` naming the crease
+        or trim (``crease[2].points``) that cannot be built.
+        """
+        if "build" not in self._cache:
+            self._cache["build"] = _build_sheet(self, progress)
+        return self._cache["build"]
 
     @property
     def geometries(self) -> tuple[AddedGeometry, ...]:
         """The added creases as computed on their surfaces, in order (crease 1, 2, ...)."""
-        return self._built[1]
+        return self.build().geometries
 
     @property
     def optimisations(self) -> tuple:
         """What each added crease's ``optimize`` did (None where it had none)."""
-        return self._built[2]
+        return self.build().optimisations
 
     def mesh(self, index=(), *, method=None):
         """The whole sheet as one :class:`~curvedfold.mesh.Mesh`."""
         if method is not None and method != self.model.method:
             return self.replace(model=self.model.replace(method=method)).mesh()
-        return self._built[0]
+        return self.build().mesh
 
     def replace(self, **changes) -> "Sheet":
         return replace(self, **changes)
@@ -194,3 +167,60 @@ class Sheet:
         design = self.optimized()
         return SheetMotion(model=design, frames=primary.frames, t=primary.t, to=primary.to,
                            alpha_max=primary.alpha_max, primary=primary)
+
+
+def _build_sheet(sheet: Sheet, progress) -> SheetBuild:
+    """Build a sheet (:meth:`Sheet.build`): the primary's mesh, then each added crease
+    optimised where it asks to be, computed on its surface and cut into the mesh."""
+    # Trims (8.1.4) make the sheet smaller before anything is cast onto it: every ruling
+    # then ends on the trimmed outline, so no face is cut afterwards (a face whose rulings
+    # cross would have no consistent fold after a cut).
+    model = sheet.primary
+    paper = model.paper
+    asm = _Assembly(paper, model.mesh())
+    surfaces = _primary_surfaces(model)
+    carried: dict = {}
+    geos, opts = [], []
+    for j, ac in enumerate(sheet.added, start=1):
+        fp = f"crease[{j}]"
+        if not (isinstance(ac.on, (int, np.integer)) and 0 <= ac.on < j):
+            raise GeometryError(f"expected the index of an earlier crease (0 to {j - 1}), got"
+                                f" {ac.on!r}", field=f"{fp}.on")
+        key = (int(ac.on), ac.side)
+        if key in carried:
+            raise GeometryError(f"crease[{ac.on}]'s {ac.side} surface already carries"
+                                f" crease[{carried[key]}]; a crease beyond it lies on that one"
+                                f" (on = {carried[key]})", field=f"{fp}.on")
+        if key not in surfaces:
+            other = "left" if ac.side == "right" else "right"
+            raise GeometryError(f"crease[{ac.on}] has no surface of its own on its {ac.side}"
+                                f" side (that side faces the crease it lies on); expected"
+                                f" side = {other!r}", field=f"{fp}.side")
+        inner = surfaces[key]
+        faces = asm.faces_of(*key)
+        if ac.optimize:
+            settings = dict(ac.optimize)
+            if progress is not None:
+                limit = settings.get("max_evaluations", 4000)
+                settings["progress"] = lambda n, j=j, limit=limit: progress(j, n, limit)
+            res = optimize(ac, inner, paper, index=j, cost=settings.pop("cost", "crossing"),
+                           **settings)
+            opts.append(res)
+            ac = replace(ac, control_points=res.control_points, optimize=None)
+        else:
+            opts.append(None)
+        limit = sheet.flat_limits[j - 1] if j - 1 < len(sheet.flat_limits) else None
+        geo = added_geometry(j, ac, inner, paper, lift=lambda p, f=faces: asm.lift(p, f),
+                             others=(asm.seg_a, asm.seg_b, asm.seg_crease), flat_limit=limit,
+                             field_path=fp)
+        hit = _segments_cross(geo.x2d, asm.seg_a, asm.seg_b)
+        if len(hit):
+            raise GeometryError(f"the crease crosses crease[{asm.seg_crease[int(hit[0, 1])]}]",
+                                field=f"{fp}.points")
+        _add_crease(asm, geo, faces)
+        carried[key] = j
+        surfaces[(j, ac.side)] = geo.outer
+        geos.append(geo)
+    mesh, remap = asm.mesh()
+    paths = {j: remap[ids][remap[ids] >= 0] for j, ids in asm.paths.items()}
+    return SheetBuild(mesh=mesh, geometries=tuple(geos), optimisations=tuple(opts), paths=paths)

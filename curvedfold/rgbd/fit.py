@@ -36,6 +36,7 @@ from ..errors import GeometryError
 from ..fitting import build as _build
 from ..fitting import free_fields, kabsch, solve
 from ..fitting import split as _split
+from ..model import FoldModel
 from .camera import rotation_from_vector, rotation_vector
 from .locate import on_mesh
 
@@ -45,7 +46,7 @@ __all__ = ["FitResult", "fit_model", "free_fields", "kabsch"]
 class FitResult:
     """The fitted model, its pose ``(R, t)`` (model -> colour camera) and residuals (mm)."""
 
-    model: object
+    model: FoldModel
     R: np.ndarray
     t: np.ndarray
     dot_rms: float
@@ -99,7 +100,7 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
     colour camera; likewise the cloud points. Raises :class:`GeometryError` for a model
     with added creases, a crease mode that moves the printed crease, or fewer than 3 dots.
     """
-    if not hasattr(model, "creases") or len(model.creases) != 1:
+    if not isinstance(model, FoldModel) or len(model.creases) != 1:
         raise GeometryError("a fit needs a model with one crease (no added creases)", field="crease")
     crease = model.creases[0]
     base = crease.base if crease.mode == "rectified" else crease
