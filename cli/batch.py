@@ -52,11 +52,10 @@ def print_table(rows) -> None:
 
 
 def exit_status(rows) -> int:
-    if any(r["status"] == "invalid" for r in rows):
-        return 2
-    if any(r["status"] in ("failed", "error") for r in rows):
-        return 1
-    return 0
+    """The exit code of a batch or sweep (:func:`curvedfold.verdict.exit_status`)."""
+    from curvedfold.verdict import exit_status as status
+
+    return status(rows)
 
 
 @click.command("batch")
@@ -88,6 +87,6 @@ def command(specs, out_dir, formats, report_only, overwrite, jobs, scheduler, da
     if not quiet:
         print_table(rows)
     write_summary(rows, out_dir)
-    n_bad = sum(r["status"] in ("failed", "error", "invalid") for r in rows)
+    n_bad = sum(r["status"] in ("error", "invalid") or r["ok"] is False for r in rows)
     say(f"{len(rows)} designs, {n_bad} not ok; summary in {out_dir / 'summary.json'}")
     raise SystemExit(exit_status(rows))

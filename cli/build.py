@@ -38,7 +38,11 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
         for t, blob in zip(targets, blobs):
             write_atomic(t, blob)
     if motion is not None:
-        targets += write_motion(motion, out_dir, motion_formats, overwrite)
+        written, bad = write_motion(motion, out_dir, motion_formats, overwrite)
+        targets += written
+        if bad:
+            say(f"{path}: motion: {len(bad)} of {motion.n_frames} frames fail and are left out of the"
+                f" motion's GLB, FOLD and SVG ({bad[0][1]}); `curvedfold check` gates on them")
     return report, targets
 
 

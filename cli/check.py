@@ -8,8 +8,9 @@ from pathlib import Path
 
 import click
 
-from ._common import (library_errors, load_spec_file, model_of, method_option, motion_collisions, progress,
-                      say, specs_argument)
+from curvedfold.verdict import judge_model
+
+from ._common import library_errors, load_spec_file, method_option, model_of, progress, say, specs_argument
 
 
 @click.command("check")
@@ -34,10 +35,12 @@ def command(specs, as_json, junit, method):
             try:
                 spec = load_spec_file(path, method)
                 with library_errors():
-                    report = model_of(spec).report(collisions=True)
+                    model = model_of(spec)
                     motion = spec.fold_motion() if spec.motion is not None else None
-                    if motion is not None:
-                        motion_collisions(motion, "motion frames")
+                    with progress(range(motion.n_frames if motion else 0), "motion frames") as frames:
+                        ticks = iter(frames)
+                        verdict = judge_model(model, motion=motion, progress=lambda f: next(ticks, None))
+                    report = verdict.report
             except click.ClickException as err:
                 say(f"error: {err.format_message()}")
                 status = max(status, err.exit_code)
@@ -47,23 +50,14 @@ def command(specs, as_json, junit, method):
             reports.append(report)
             if not as_json:
                 click.echo(report.to_text())
-            failures = list(report.failures)
-            if not report.ok:
-                say(f"{path}: FAIL: " + "; ".join(report.failures))
-                status = max(status, 1)
-            if motion is not None:
+            failures = list(verdict.failures)
+            if motion is not None and not as_json:
                 from .motion import summary_line
 
-                line = summary_line(motion)
-                if not as_json:
-                    click.echo(line)
-                if not motion.summary()["ok"]:
-                    bad = [i for i, r in enumerate(motion.frame_rows()) if not r["ok"] or r["collisions"]]
-                    message = (f"motion frames {bad[:10]}{' ...' if len(bad) > 10 else ''}"
-                               " break a tolerance or collide")
-                    say(f"{path}: FAIL: {message}")
-                    failures.append(message)
-                    status = max(status, 1)
+                click.echo(summary_line(motion))
+            if not verdict.ok:
+                say(f"{path}: FAIL: " + "; ".join(failures))
+                status = max(status, 1)
             case["seconds"] = time.perf_counter() - t0
             if failures:
                 case["failure"] = "\n".join(failures) + "\n\n" + report.to_text()

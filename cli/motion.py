@@ -16,20 +16,62 @@ OUTPUTS = {"glb": ".motion.glb", "fold": ".motion.fold", "svg": ".motion.svg",
            "json": ".motion.json", "csv": ".motion.csv"}
 
 
-def write_motion(motion, out_dir: Path, formats, overwrite: bool) -> list[Path]:
-    """Check collisions, make every output in memory, then write them all."""
+#: formats that carry the frames' meshes: a failing frame is left out of them
+MESH_FORMATS = ("glb", "fold", "svg")
+
+
+def frames_subset(motion, keep):
+    """The motion with only the frames ``keep`` (indices, in order)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    keep = np.asarray(keep, dtype=int)
+    changes = {"frames": motion.frames[keep], "t": motion.t[keep]}
+    if getattr(motion, "primary", None) is not None:
+        changes["primary"] = frames_subset(motion.primary, keep)
+    return replace(motion, **changes)
+
+
+def _left_out_note(blob: bytes, key: str, bad) -> bytes:
+    """A JSON output (FOLD, the motion report) with the frames left out and why under ``key``."""
+    import json
+
+    data = json.loads(blob)
+    data[key] = [{"frame": f, "reason": why} for f, why in bad]
+    return (json.dumps(data, indent=1, allow_nan=False) + "\n").encode()
+
+
+def write_motion(motion, out_dir: Path, formats, overwrite: bool):
+    """Judge every frame (tolerances, crossings, collisions: curvedfold.verdict.frame_failures),
+    make every output in memory, then write them all. A failing frame is never written as a
+    mesh: the GLB, FOLD and SVG outputs hold the passing frames only (the FOLD file and the
+    JSON report list the frames left out and why; the JSON and CSV reports keep every
+    frame's figures). Returns the paths written and the failing ``(frame, reason)``."""
     from curvedfold.exchange import format_for, to_bytes, write_atomic
+    from curvedfold.verdict import frame_failures
 
     targets = outputs(out_dir, motion.name, [OUTPUTS[f] for f in formats])
     check_targets(targets, overwrite)
     with library_errors():
         motion_collisions(motion)
-        blobs = [to_bytes(motion, format_for(t)) for t in targets]
+        bad = frame_failures(motion)
+        failing = {f for f, _ in bad}
+        keep = [f for f in range(motion.n_frames) if f not in failing]
+        shown = motion if not bad else frames_subset(motion, keep) if keep else None
+        blobs = {}
+        for f, t in zip(formats, targets):
+            if f in MESH_FORMATS and shown is None:
+                continue  # every frame fails: no mesh file at all
+            blob = to_bytes(shown if f in MESH_FORMATS else motion, format_for(t))
+            if bad and f in ("fold", "json"):
+                blob = _left_out_note(blob, "curvedfold:frames_left_out", bad)
+            blobs[t] = blob
     make_folder(out_dir)
     with library_errors():
-        for t, blob in zip(targets, blobs):
+        for t, blob in blobs.items():
             write_atomic(t, blob)
-    return targets
+    return list(blobs), bad
 
 
 def summary_line(motion) -> str:
@@ -61,12 +103,21 @@ def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method
     """Compute the motion of SPEC from its design to flat (or further folded) and
     write DIR/NAME.motion.{glb,fold,svg,json,csv}: an animated glTF, every frame in
     FOLD, a filmstrip of the crease pattern with the rulings of each frame, and the
-    per-frame report. Exit 0 when written (1 if the model cannot be built, 2 on bad input)."""
+    per-frame report. Exit 0 when every frame passes; 1 when a frame breaks a tolerance,
+    has crossing rulings or collides (named; such frames are left out of the GLB, FOLD and
+    SVG outputs, and the FOLD and JSON outputs list them) or the model cannot be built; 2
+    on bad input."""
     parsed = load_spec_file(spec, method)
     model_of(parsed)  # built first: an added crease's optimisation shows its progress
     with library_errors():
         motion = parsed.fold_motion(frames=frames, to=to,
                                     alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))
-    targets = write_motion(motion, out_dir, formats, overwrite)
+    targets, bad = write_motion(motion, out_dir, formats, overwrite)
     click.echo(summary_line(motion))
     say("wrote " + ", ".join(str(t) for t in targets))
+    if bad:
+        frames = [f for f, _ in bad]
+        say(f"{spec}: FAIL: {bad[0][1]}; {len(bad)} of {motion.n_frames} frames fail"
+            f" ({', '.join(map(str, frames[:10]))}{' ...' if len(frames) > 10 else ''}) and are left out"
+            " of the GLB, FOLD and SVG outputs")
+        raise SystemExit(1)

@@ -42,6 +42,7 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
     from curvedfold.exchange import write_atomic
     from curvedfold.exchange.svg import plot
     from curvedfold.spec import read_spec_data, spec_from_dict
+    from curvedfold.verdict import judge_report, summary_row
 
     fmts = [f.strip() for f in formats.split(",") if f.strip()]
     if any(f not in FORMATS for f in fmts):
@@ -53,7 +54,7 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
         grid = sweep_grid(data, parsed, base=base.name)
     make_folder(out_dir)
     t0 = time.perf_counter()
-    if not fmts and batchable(parsed) and not one_at_a_time:
+    if not fmts and batchable(parsed) and not one_at_a_time and base.motion is None:
         with library_errors():
             if sys.stderr.isatty() and len(grid) > 1:
                 with click.progressbar(length=len(grid), label="designs", file=sys.stderr) as bar:
@@ -62,17 +63,11 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
                 reports = sweep_reports(data, grid, source=source)
         rows = []
         for (name, _, values), r in zip(grid, reports):
-            if isinstance(r, Exception):
-                rows.append({"design": name, "status": "invalid" if isinstance(r, ValueError) else "error",
-                             "ok": None, "angle_sum_max": None, "angle_sum_avg": None, "flatness_max": None,
-                             "flatness_avg": None, "isometry_max": None, "crossings": None,
-                             "seconds": 0.0, "error": str(r), "spec": source, **values})
-            else:
-                rows.append({"design": name, "status": "built" if r.ok else "failed", "ok": r.ok,
-                             "angle_sum_max": r.angle_sum_max, "angle_sum_avg": r.angle_sum_avg,
-                             "flatness_max": r.flatness_max, "flatness_avg": r.flatness_avg,
-                             "isometry_max": r.isometry_max, "crossings": r.crossings,
-                             "seconds": 0.0, "error": "; ".join(r.failures), "spec": source, **values})
+            verdict = r if isinstance(r, Exception) else judge_report(r)
+            extra = {} if isinstance(r, Exception) else {"angle_sum_avg": r.angle_sum_avg,
+                                                         "flatness_avg": r.flatness_avg}
+            rows.append({**summary_row(name, verdict, source=source),
+                         "angle_sum_avg": None, "flatness_avg": None, **extra, **values})
     else:
         with executor_for(jobs, scheduler, dask_local) as executor:
             built = run_with_progress([(name, d) for name, d, _ in grid], out_dir, fmts, executor,

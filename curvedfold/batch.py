@@ -31,9 +31,7 @@ from .errors import CurvedFoldError, SpecError
 
 __all__ = ["Row", "run", "build_job", "parse_set", "sweep_grid", "sweep_reports", "SUMMARY_FIELDS"]
 
-#: columns of the summary table
-SUMMARY_FIELDS = ("design", "status", "ok", "angle_sum_max", "flatness_max", "isometry_max",
-                  "crossings", "seconds", "error", "spec")
+from .verdict import SUMMARY_FIELDS, judge, renamed as _renamed, summary_row
 
 #: output name -> file suffix (as `curvedfold build`)
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
@@ -51,6 +49,7 @@ class Row:
     flatness_max: float | None = None
     isometry_max: float | None = None
     crossings: int | None = None
+    collisions: int | None = None
     seconds: float = 0.0
     error: str = ""
     spec: str = ""
@@ -67,49 +66,38 @@ def _targets(out_dir: Path, name: str, formats: Sequence[str]) -> list[Path]:
 
 def build_job(spec: str | dict, out_dir: str | None, formats: Sequence[str] = (),
               overwrite: bool = False, name: str | None = None) -> dict:
-    """Build one design and write its outputs; returns its summary row as a dict.
+    """Build one design, judge it (:func:`curvedfold.verdict.judge`, the verdict of
+    ``check``) and write its outputs; returns its summary row as a dict.
 
     ``spec`` is a path or an already parsed spec mapping (then ``name`` names
-    it). Never raises for a bad design: the row says what went wrong.
+    it). Never raises for a bad design: the row says what went wrong. A design whose
+    outputs are up to date is not written again, but is judged all the same.
     """
     from .exchange import format_for, to_bytes, up_to_date, write_atomic
-    from .spec import read_spec, spec_from_dict
+    from .spec import check_name, read_spec, spec_from_dict
 
     t0 = time.perf_counter()
     source = spec if isinstance(spec, str) else f"<{name}>"
-    row = Row(design=name or Path(source).name.split(".")[0], status="error", spec=source)
+    design = name or Path(source).name.split(".")[0]
+    fresh = False
     try:
+        if name:
+            check_name(name, source=source)
         parsed = read_spec(spec) if isinstance(spec, str) else spec_from_dict(spec, source=source)
         if name:
             parsed = _renamed(parsed, name)
-        row.design = parsed.name
-        model = parsed.model()
-        report = model.report()
+        design = parsed.name
+        result = judge(parsed)
         targets = _targets(Path(out_dir), parsed.name, formats) if out_dir else []
-        fresh = targets and not overwrite and isinstance(spec, str) and up_to_date(targets, spec)
+        fresh = bool(targets) and not overwrite and isinstance(spec, str) and up_to_date(targets, spec)
         if targets and not fresh:
+            model = parsed.model()
             blobs = [to_bytes(model, format_for(t)) for t in targets]
             for t, blob in zip(targets, blobs):
                 write_atomic(t, blob)
-        row.status = "skipped" if fresh else "built" if report.ok else "failed"
-        row.ok = report.ok
-        row.angle_sum_max, row.flatness_max = report.angle_sum_max, report.flatness_max
-        row.isometry_max, row.crossings = report.isometry_max, report.crossings
-        if not report.ok:
-            row.error = "; ".join(report.failures)
-    except SpecError as err:
-        row.status, row.error = "invalid", str(err)
     except CurvedFoldError as err:
-        row.status, row.error = "error", f"{source}: {err}"
-    row.seconds = time.perf_counter() - t0
-    return row.as_dict()
-
-
-def _renamed(obj, name):
-    """A copy of a Spec or a DevelopabilityReport under another name."""
-    from dataclasses import replace
-
-    return replace(obj, name=name)
+        result = err
+    return summary_row(design, result, source=source, seconds=time.perf_counter() - t0, skipped=fresh)
 
 
 def _chunk_job(jobs: list[tuple]) -> list[dict]:
@@ -271,10 +259,13 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
                   source: str = "<spec>", progress: Callable[[int], None] | None = None):
     """Reports of a sweep over crease[0]'s control values, through the batch axis.
 
-    Returns one report (or the SpecError / CurvedFoldError of that design) per
-    grid entry. A chunk in which some design is invalid falls back to one model
+    Returns one report, self-collisions counted (or the SpecError / CurvedFoldError
+    of that design) per grid entry. A chunk in which some design is invalid falls back to one model
     at a time, so every design gets its own report or error.
     """
+    from dataclasses import replace
+
+    from .collision import self_intersections
     from .spec import api_name, spec_from_dict, to_api
 
     base = spec_from_dict(data, source=source)
@@ -298,12 +289,14 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
                 raise CurvedFoldError("several creases")
             batch = base.model().replace(creases=(crease.replace(controls=controls),))
             reports = batch.reports()
-            reports = [_renamed(r, name) for r, (name, _, _) in zip(reports, part)]
+            # self-collisions member by member, so that the verdict is check's
+            reports = [replace(r, name=name, collisions=int(len(self_intersections(batch.mesh(i)))))
+                       for i, (r, (name, _, _)) in enumerate(zip(reports, part))]
         except CurvedFoldError:
             reports = []
             for name, d, _ in part:
                 try:
-                    reports.append(spec_from_dict(d, source=f"<{name}>").model().report())
+                    reports.append(spec_from_dict(d, source=f"<{name}>").model().report(collisions=True))
                 except CurvedFoldError as err:
                     reports.append(err)
         out.extend(reports)

@@ -242,3 +242,61 @@ def test_fields_table_is_the_one_mapping():
     key, value = from_api("alpha", np.array([np.pi / 6]))
     assert key == "alpha_deg" and value.tolist() == pytest.approx([30.0])
     assert to_api("tau", 0.001) == 0.001
+
+
+# -- one verdict (curvedfold.verdict) ------------------------------------------------------
+
+def _examples(tmp_path, runner):
+    work = tmp_path / "in"
+    for name in ("one-crease", "three-creases"):
+        assert runner.invoke(main, ["example", name, "-o", str(work)]).exit_code == 0
+    text = (work / "one-crease.toml").read_text()
+    (work / "fail.toml").write_text(text.replace('name = "one-crease"', 'name = "fail"')
+                                    .replace("flatness_mm = 0.1", "flatness_mm = 1e-9"))
+    three = (work / "three-creases.toml").read_text()
+    (work / "motionfail.toml").write_text(three.replace('name = "three-creases"', 'name = "motionfail"')
+                                          .replace('to = "folded"', 'to = "flat"')
+                                          .replace("frames = 10 ", "frames = 3 "))
+    return work
+
+
+def test_check_and_batch_agree_and_a_rerun_keeps_the_verdict(runner, tmp_path):
+    work = _examples(tmp_path, runner)
+    specs = [str(work / f"{n}.toml") for n in ("one-crease", "fail", "motionfail")]
+    checks = {n: runner.invoke(main, ["check", str(work / f"{n}.toml")]).exit_code
+              for n in ("one-crease", "fail", "motionfail")}
+    assert checks == {"one-crease": 0, "fail": 1, "motionfail": 1}
+    out = tmp_path / "out"
+    for run in range(2):  # the second run finds every output up to date
+        result = runner.invoke(main, ["batch", *specs, "-o", str(out), "-q", "--format", "json"])
+        assert result.exit_code == 1, result.output
+        rows = {r["design"]: r for r in json.loads((out / "summary.json").read_text())}
+        assert {n: rows[n]["ok"] for n in rows} == {"one-crease": True, "fail": False, "motionfail": False}
+        assert rows["motionfail"]["status"] == "failed" and "motion frames 1, 2 break a tolerance or collide" in rows["motionfail"]["error"]
+        assert rows["one-crease"]["status"] == ("built", "skipped")[run]
+        assert rows["one-crease"]["collisions"] == 0
+
+
+def test_invalid_and_error_mean_the_same_in_batch_and_sweep(tmp_path):
+    from curvedfold.batch import build_job
+    from curvedfold.errors import GeometryError
+    from curvedfold.verdict import error_status, exit_status, summary_row
+
+    assert error_status(SpecError("x")) == "invalid" and error_status(GeometryError("x")) == "error"
+    row = summary_row("d", GeometryError("no fold"), source="s.toml")
+    assert row["status"] == "error" and row["error"] == "s.toml: no fold" and exit_status([row]) == 1
+    (tmp_path / "bad.toml").write_text(spec_text(samples="2"))
+    assert build_job(str(tmp_path / "bad.toml"), None)["status"] == "invalid"
+
+
+def test_motion_with_failing_frames_exits_1_and_leaves_them_out(runner, tmp_path):
+    work = _examples(tmp_path, runner)
+    out = tmp_path / "mo"
+    result = runner.invoke(main, ["motion", str(work / "motionfail.toml"), "-o", str(out)])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    assert "FAIL: frame 1 (t = 0.5): " in result.output and "ruling crossings" in result.output
+    fold = json.loads((out / "motionfail.motion.fold").read_text())
+    assert [x["frame"] for x in fold["curvedfold:frames_left_out"]] == [1, 2]
+    assert len(fold["file_frames"]) == 1  # the design only: no failing frame as a mesh
+    report = json.loads((out / "motionfail.motion.json").read_text())
+    assert len(report["frame_reports"]) == 3 and report["curvedfold:frames_left_out"][0]["frame"] == 1
