@@ -60,7 +60,9 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
     from dataclasses import replace
 
     from curvedfold.exchange import format_for, to_bytes, write_atomic
+    from curvedfold.exchange.panels import side_by_side
     from curvedfold.exchange.svg import plot
+    from curvedfold.rotational.sphere import motion_sphere_rows
     from curvedfold.rotational import RotationalMotion, optimise_keyframes
     from curvedfold.spec import RotationalSpec, read_spec
 
@@ -91,10 +93,20 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
         motion = RotationalMotion(design)
         summary = motion.summary(collisions=collisions)
         rows = summary["frame_reports"]
+        spheres = motion_sphere_rows(motion)
+        for r, sph in zip(rows, spheres):
+            r["sphere"] = sph
+        summary["sphere"] = spheres[0]
         gap_svg = plot([("mean gap", [r["frame"] for r in rows], [r["gap_mean"] for r in rows]),
                         ("largest gap", [r["frame"] for r in rows], [r["gap_max"] for r in rows])],
                        xlabel="frame (0 folded, F flat)", ylabel="gap between segments [mm]",
                        title=f"{name}: gap per frame (9.2.2)")
+        folded = [(r["frame"], s) for r, s in zip(rows, spheres) if s is not None]
+        sphere_svg = plot([("RMS / R [%]", [f for f, _ in folded], [100 * s["rms_rel"] for _, s in folded]),
+                           ("max / R [%]", [f for f, _ in folded], [100 * s["max_rel"] for _, s in folded])],
+                          xlabel="frame (0 folded, F flat)", ylabel="visible surfaces to the sphere [% of R]",
+                          title=f"{name}: distance to the least-squares sphere")
+        gap_svg = side_by_side([gap_svg, sphere_svg])
         blobs = {
             ".svg": to_bytes(motion.model, format_for("x.svg")),
             ".fold": to_bytes(motion.model, format_for("x.fold")),
@@ -115,6 +127,11 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
     for r in rows:
         click.echo(f"{r['frame']:>5}  {r['gap_mean']:>13.3f}  {r['gap_max']:>12.3f}  {r['angle_sum_max']:>19.3e}"
                    f"  {r['flatness_max']:>17.3e}  {'ok' if r['ok'] else 'FAIL'}")
+    sph = summary["sphere"]
+    if sph is not None:
+        click.echo(f"folded state: least-squares sphere R {sph['fit_radius_mm']:.1f} mm; visible surfaces"
+                   f" RMS {100 * sph['rms_rel']:.2f} % and max {100 * sph['max_rel']:.2f} % of R"
+                   f" ({sph['flap_faces']} of {sph['faces']} segment faces are flaps)")
     worst = max(r["gap_mean"] for r in rows)
     click.echo(f"worst mean gap {worst:.3f} mm (bound {design.gap_bound:g} mm); {'ok' if summary['ok'] else 'FAIL'}")
     say("wrote " + ", ".join(str(t) for t in targets))

@@ -219,3 +219,24 @@ def test_a_fit_of_an_unfit_crease_mode_says_why():
     spec = read_spec(EXAMPLES / "one-crease-3d.toml")
     with pytest.raises(GeometryError, match="mode"):
         fit_target(spec.model(), np.zeros((10, 3)))
+
+
+@pytest.mark.slow
+def test_fit_of_a_rotational_design_moves_its_folded_state_towards_the_points():
+    """Points on the whole model of the bundled sphere-n6's folded state (0.3 mm noise); the
+    fit starts 2 degrees less folded with 10 % less torsion (about 3.5 minutes here)."""
+    from test_spheres import N6_STATE
+
+    from curvedfold.rotational import RotationalDesign, State
+    from curvedfold.target import _RotationalProblem
+
+    design = RotationalDesign(n=6, k2d=[0.001, 0.001], samples=50, name="n6")
+    truth = N6_STATE
+    tri = _RotationalProblem(design.with_keyframe(0, truth), 0.0).triangles(truth.vector)
+    pts = sample_target(tri.reshape(-1, 3), np.arange(3 * len(tri)).reshape(-1, 3), 1500, seed=0)
+    pts += np.random.default_rng(0).normal(scale=0.3, size=pts.shape)
+    start = State(truth.alpha - np.radians(2.0), 0.9 * truth.tau, truth.pose)
+    fit = fit_target(design.with_keyframe(0, start), pts, max_points=800, pose=(np.eye(3), np.zeros(3)))
+    assert fit.rms_mm < 0.35 * fit.start_rms_mm
+    assert np.degrees(np.abs(fit.values[:4] - truth.alpha))[:3].max() < 2.5
+    assert 0 in dict(fit.fitted.keyframes)

@@ -341,6 +341,14 @@ def _read_back_outputs(o, frames):
     assert rows[0]["boundary_fold_max_deg"] > rows[-2]["boundary_fold_max_deg"] > 0 == rows[-1]["boundary_fold_max_deg"]
     svg = (o / "small.svg").read_text()
     assert svg.count("<line") > 0
+    # the sphere metric of every folded frame, in the JSON and beside the gaps in the gap SVG
+    import xml.etree.ElementTree as ET
+
+    sph = summary["sphere"]
+    assert sph["fit_radius_mm"] > 0 and 0 < sph["rms_rel"] <= sph["max_rel"]
+    assert rows[-1]["sphere"] is None and all(r["sphere"]["faces"] > 0 for r in rows[:-1])
+    panels = ET.parse(o / "small.gap.svg").getroot().findall("{http://www.w3.org/2000/svg}svg")
+    assert len(panels) == 2 and "% of R" in ET.tostring(panels[1], encoding="unicode")
     return summary
 
 

@@ -120,3 +120,16 @@ def sphere_metric(design, state, *, target_radius: float | None = None, mesh=Non
     return {"fit_radius_mm": r_fit, "fit_centre_z_mm": float(c_fit[2]), "target_radius_mm": r_t,
             "target_centre_z_mm": float(c_t[2]), "rms_mm": rms, "max_mm": top,
             "rms_rel": rms / r_t, "max_rel": top / r_t, **counts}
+
+
+def motion_sphere_rows(motion, *, target_radius: float | None = None) -> list[dict | None]:
+    """:func:`sphere_metric` of every frame of a :class:`~curvedfold.rotational.RotationalMotion`
+    (None for the flat frame, which is no sphere)."""
+    out = []
+    for frame in motion.frames:
+        if not np.any(frame.state.alpha):
+            out.append(None)
+            continue
+        out.append(sphere_metric(motion.design, frame.state, target_radius=target_radius,
+                                 mesh=frame.segment.mesh()))
+    return out
