@@ -25,6 +25,11 @@ import curvedfold as cf  # noqa: E402
 DESIGN = dict(k2d=[0.00625, 0.00714, 0.00667, 0.00625], alpha_deg=[30.0, 32.0, 34.0, 36.0],
               tau=[0.0, 0.001, 0.0, -0.001], length=260.0, start=(-14.0, 17.0), heading_deg=50.0)
 PAPER = cf.Paper.rectangle(200.0, 200.0)
+#: The thesis author's C++ core (SingleCrease2 of the CurvedFold GUI, g++ -O2: 2D and 3D crease,
+#: rulings, polygons; no isometry or crossing checks), microseconds per model, measured on a
+#: quiet run of this project's 2-core machine (issue 17). Not run here: the ratios below
+#: compare this run's times with these figures.
+CPP_CORE_US = {20: 25.0, 100: 166.0, 1000: 1900.0}
 
 
 def median_ms(fn, repeats: int) -> float:
@@ -271,6 +276,13 @@ def main(argv=None) -> int:
                      median_ms(lambda: fit_model(model, d["uv"], d["xyz"], sc.uv, sc.points), max(1, rep // 10)),
                      float("nan")))
 
+    cpp_rows = []
+    for n in CPP_CORE_US:
+        single = median_ms(lambda n=n: full_build(n), rep)
+        members = batch_members(100, n)
+        per_model = median_ms(lambda m=members: batched_reports(*m), max(3, rep // 3)) / 100
+        cpp_rows.append((n, single, per_model))
+
     import subprocess
     import tempfile
 
@@ -308,6 +320,15 @@ def main(argv=None) -> int:
     n_sweep = (10 * 10) if args.quick else (40 * 25)
     print(f"sweep of {n_sweep} designs over crease[0] control values: batch axis {chunked:.2f} s,"
           f" one model at a time {single:.2f} s ({single / chunked:.1f}x)")
+    print()
+    print("against the C++ core (issue 17's figures; target: single build <= 5x at N=100 and <= 1.5x at"
+          " N=1000, batch per model <= 1x)")
+    print(f"{'samples':>7}  {'C++ [us]':>9}  {'single build [us]':>17}  {'ratio':>6}  "
+          f"{'batch of 100, per model [us]':>28}  {'ratio':>6}")
+    for n, single, per_model in cpp_rows:
+        c = CPP_CORE_US[n]
+        print(f"{n:>7}  {c:>9.0f}  {1e3 * single:>17.0f}  {1e3 * single / c:>5.2f}x  {1e3 * per_model:>28.0f}"
+              f"  {1e3 * per_model / c:>5.2f}x")
     print()
     for name, lib, base in rows:
         if np.isnan(base):

@@ -30,6 +30,7 @@ from .strips import Strips
 __all__ = [
     "strip_figures",
     "ring_figures",
+    "face_figures",
     "Tolerance",
     "DevelopabilityReport",
     "angle_sum_errors",
@@ -48,63 +49,81 @@ class Tolerance:
     crossings: int = 0            #: ruling crossings allowed
 
 
-def _angles(points, at, a, b):
-    """Corner angles in [0, pi] at ``points[at]`` between the edges to ``points[a]`` and ``points[b]``."""
-    u = points[a] - points[at]
-    v = points[b] - points[at]
-    if u.shape[-1] == 2:
-        c = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+def _dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Dot products over the last axis (2 or 3 components; faster than a reduction over it)."""
+    out = u[..., 0] * w[..., 0] + u[..., 1] * w[..., 1]
+    return out + u[..., 2] * w[..., 2] if u.shape[-1] == 3 else out
+
+
+def _corner_angles(g: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """Corner angles in [0, pi] at points ``g (M, d)`` (d = 2 or 3) between the edges to
+    ``prev`` and ``nxt``."""
+    u, w = prev - g, nxt - g
+    if g.shape[-1] == 2:
+        c = np.abs(u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0])
     else:
-        c = np.sqrt((cross(u, v) ** 2).sum(-1))
-    return np.arctan2(c, (u * v).sum(-1))
+        c = cross(u, w)
+        c = np.sqrt(_dot(c, c))
+    return np.arctan2(c, _dot(u, w))
 
 
-def ring_figures(v2: np.ndarray, v3: np.ndarray, indices: np.ndarray, offsets: np.ndarray,
-                 plane: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def face_figures(v2: np.ndarray, v3: np.ndarray, groups, plane: np.ndarray, at: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The developability figures of polygon faces: the one implementation behind the mesh
-    functions and :func:`strip_figures` (a batch is its members' faces one after another).
+    functions (:func:`ring_figures`) and :func:`strip_figures` (a batch is its members'
+    faces one after another).
 
     Parameters
     ----------
     v2 (V, 2), v3 (V, 3) : the pattern and the folded state
-    indices (sum of face sizes,), offsets (F + 1,) : faces as rings (shapely's ragged layout),
-        each with at least 3 vertices
+    groups : ``(faces, rings)`` pairs, the faces of one size s together: face numbers
+        (F_s,) and their vertices (F_s, s) in ring order, s >= 3
     plane (F, 3) : three vertices of each face that define its plane for (6.20)
+    at (V,) : bool, the vertices whose angle sums are wanted (the others' corners are skipped)
 
     Returns
     -------
-    excess (V,) : sum of a vertex's 2D corner angles minus the sum of its 3D ones (6.19), rad
+    excess (V,) : sum of a vertex's 2D corner angles minus the sum of its 3D ones (6.19), rad;
+        0 where ``at`` is False
     flatness (F,) : largest distance of a face's vertices from its plane (6.20), mm
     isometry (F,) : largest ``| |p - q|_3D - |p - q|_2D |`` over every vertex pair of a face, mm
     """
-    sizes = np.diff(offsets)
-    n_f, n_v = len(sizes), len(v3)
-    face = np.repeat(np.arange(n_f), sizes)
-    start = offsets[:-1][face]
-    pos = np.arange(len(indices)) - start
-    size = sizes[face]
-    prev = indices[start + (pos - 1) % size]
-    nxt = indices[start + (pos + 1) % size]
-    excess = (np.bincount(indices, weights=_angles(v2, indices, prev, nxt), minlength=n_v)
-              - np.bincount(indices, weights=_angles(v3, indices, prev, nxt), minlength=n_v))
-
+    n_f, n_v = len(plane), len(v3)
+    flatness, isometry = np.zeros(n_f), np.zeros(n_f)
+    where, angle = [], []
     p0 = v3[plane[:, 0]]
     normal = cross(v3[plane[:, 1]] - p0, v3[plane[:, 2]] - p0)
-    norm = np.sqrt((normal ** 2).sum(-1))
+    norm = np.sqrt(_dot(normal, normal))
     normal = normal / np.where(norm > 0, norm, 1.0)[:, None]
-    dist = np.abs(((v3[indices] - p0[face]) * normal[face]).sum(-1))
-    flatness = np.maximum.reduceat(dist, offsets[:-1]) if n_f else np.zeros(0)
-
-    isometry = np.zeros(n_f)
-    for s in np.unique(sizes):          # the vertex pairs of faces of s vertices, s (s - 1) / 2 each
-        fs = np.flatnonzero(sizes == s)
-        i, j = np.triu_indices(int(s), 1)
-        a = indices[offsets[fs][:, None] + i]
-        b = indices[offsets[fs][:, None] + j]
-        d3 = np.sqrt(((v3[a] - v3[b]) ** 2).sum(-1))
-        d2 = np.sqrt(((v2[a] - v2[b]) ** 2).sum(-1))
-        isometry[fs] = np.abs(d3 - d2).max(-1)
+    for fs, ring in groups:
+        s = ring.shape[1]
+        g2, g3 = v2[ring], v3[ring]
+        wanted = at[ring]
+        k = np.flatnonzero(wanted.ravel())
+        f, c = np.divmod(k, s)
+        prev, nxt = f * s + (c - 1) % s, f * s + (c + 1) % s
+        where.append(ring.ravel()[k])
+        angle.append(_corner_angles(g2.reshape(-1, 2)[k], g2.reshape(-1, 2)[prev], g2.reshape(-1, 2)[nxt])
+                     - _corner_angles(g3.reshape(-1, 3)[k], g3.reshape(-1, 3)[prev], g3.reshape(-1, 3)[nxt]))
+        flatness[fs] = np.abs(_dot(g3 - p0[fs, None], normal[fs, None])).max(-1)
+        i, j = np.triu_indices(s, 1)
+        e3, e2 = g3[:, i] - g3[:, j], g2[:, i] - g2[:, j]
+        isometry[fs] = np.abs(np.sqrt(_dot(e3, e3)) - np.sqrt(_dot(e2, e2))).max(-1)
+    excess = (np.bincount(np.concatenate(where), weights=np.concatenate(angle), minlength=n_v)
+              if where else np.zeros(n_v))
     return excess, flatness, isometry
+
+
+def ring_figures(v2: np.ndarray, v3: np.ndarray, indices: np.ndarray, offsets: np.ndarray,
+                 plane: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`face_figures` of faces given as rings in shapely's ragged layout
+    (``indices``, ``offsets (F + 1,)``), as a :class:`Mesh` holds them."""
+    sizes = np.diff(offsets)
+    groups = []
+    for s in np.unique(sizes):
+        fs = np.flatnonzero(sizes == s)
+        groups.append((fs, indices[offsets[fs][:, None] + np.arange(s)]))
+    return face_figures(v2, v3, groups, plane, at)
 
 
 def _mesh_rings(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -112,7 +131,7 @@ def _mesh_rings(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     cache = mesh.__dict__.get("_ring_figures")
     if cache is None:
         cache = ring_figures(mesh.vertices_2d, mesh.vertices_3d, mesh.face_indices, mesh.face_offsets,
-                             mesh.face_plane)
+                             mesh.face_plane, np.asarray(mesh.vertex_interior, dtype=bool))
         object.__setattr__(mesh, "_ring_figures", cache)
     return cache
 
@@ -167,11 +186,17 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
     n_slots = st.x2d.shape[-2]
     lead = (np.arange(members) * n_slots).reshape(shape + (1, 1))
     rows = keep.any(-1)                                          # (..., 2, N+1) active faces
-    indices = (table + lead[..., None])[keep]
-    sizes = keep.sum(-1)[rows]
-    offsets = np.r_[0, np.cumsum(sizes)]
-    excess, flat, iso = ring_figures(st.x2d.reshape(-1, 2), st.x3d.reshape(-1, 3), indices, offsets,
-                                     (plane + lead[..., None])[rows])
+    table = (table + lead[..., None])[rows]                      # (faces, 4 + C), in face order
+    keep = keep[rows]
+    sizes = keep.sum(-1)
+    groups = []
+    for s in np.unique(sizes):     # a row of s kept entries is a ring of s vertices
+        fs = np.flatnonzero(sizes == s)
+        groups.append((fs, table[fs][keep[fs]].reshape(len(fs), s)))
+    path = np.zeros((members, n_slots), dtype=bool)
+    path[:, : st.n_path] = True                                  # angle sums at the crease vertices
+    excess, flat, iso = face_figures(st.x2d.reshape(-1, 2), st.x3d.reshape(-1, 3), groups,
+                                     (plane + lead[..., None])[rows], path.ravel())
     face_flat = np.zeros(shape + (2, n1))
     face_iso = np.zeros(shape + (2, n1))
     face_flat[rows] = flat

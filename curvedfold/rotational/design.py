@@ -14,7 +14,7 @@ from scipy.optimize import least_squares
 from ..collision import self_intersections
 from ..crease import Crease
 from ..errors import GeometryError
-from ..geometry import rotation_from_vector
+from ..geometry import rodrigues, rotation_from_vector
 from ..mesh import Mesh
 from ..model import FoldModel
 from ..paper import Paper
@@ -185,10 +185,70 @@ class RotationalDesign:
     def gap(self, mesh, pose, *, count: int = 50) -> np.ndarray:
         """Distances (count,) of reference points on segment 0's left boundary to segment
         1's right boundary (9.2.2), mm."""
+        return self.gaps(mesh, np.asarray(pose, dtype=float)[None], count=count)[0]
+
+    def _gap_with_jacobian(self, mesh, pose: np.ndarray, *, count: int = 50):
+        """:meth:`gap` and its derivative (count, 4) with respect to the pose. The distance
+        to the nearest edge point ``y = A + lam (B - A)`` changes as ``n . (dx - dy)`` (n the
+        unit vector from y to the point; lam is stationary inside the edge and fixed at its
+        ends); the rotation's derivatives by central differences of Rodrigues' formula."""
         ri, li = self.boundary_vertices(mesh)
-        left = self.place(mesh.vertices_3d[li], pose, 0)
-        right1 = self.place(mesh.vertices_3d[ri], pose, 1)
-        return gap_between(resample(left, count), right1)
+        left = resample(mesh.vertices_3d[li], count)                 # in the segment's frame
+        right = mesh.vertices_3d[ri]
+        pose = np.asarray(pose, dtype=float)
+        h = 1e-7
+        omegas = np.zeros((5, 3))
+        omegas[:, :2] = pose[:2]
+        omegas[1, 0] += h
+        omegas[2, 0] -= h
+        omegas[3, 1] += h
+        omegas[4, 1] -= h
+        rots = rodrigues(omegas)
+        rot = rots[0]
+        d_rot = np.stack([(rots[1] - rots[2]) / (2 * h), (rots[3] - rots[4]) / (2 * h)])   # (2, 3, 3)
+        turn = _rotz(2 * math.pi / self.n)
+        shift = np.r_[pose[2:4], 0.0]
+        x = left @ rot.T + shift                                        # (m, 3)
+        y = (right @ rot.T + shift) @ turn.T                            # (k, 3)
+        a, e = y[:-1], y[1:] - y[:-1]
+        ee = np.maximum((e * e).sum(-1), 1e-300)
+        rel = x[:, None, :] - a[None]
+        lam = np.clip((rel * e[None]).sum(-1) / ee, 0.0, 1.0)           # (m, k-1)
+        diff = rel - lam[..., None] * e[None]
+        dist2 = (diff * diff).sum(-1)
+        j = np.argmin(dist2, axis=1)
+        rows = np.arange(len(x))
+        vec, lj = diff[rows, j], lam[rows, j]
+        gap = np.sqrt(dist2[rows, j])
+        unit = vec / np.where(gap > 0, gap, 1.0)[:, None]
+        # derivatives of x and of the nearest points y, (4, m, 3)
+        dx = np.concatenate([np.einsum("kab,mb->kma", d_rot, left),
+                             np.broadcast_to(np.eye(3)[:2, None, :], (2, len(x), 3))])
+        dr = np.concatenate([np.einsum("kab,mb->kma", d_rot, right) @ turn.T,
+                             np.broadcast_to(turn[:, :2].T[:, None, :], (2, len(right), 3))])
+        dy = (1.0 - lj)[None, :, None] * dr[:, j] + lj[None, :, None] * dr[:, j + 1]
+        return gap, np.einsum("ma,kma->mk", unit, dx - dy)
+
+    def gaps(self, mesh, poses: np.ndarray, *, count: int = 50) -> np.ndarray:
+        """:meth:`gap` for a batch of poses (P, 4) of one segment mesh, (P, count). The
+        reference points are resampled in the segment's own frame (a rigid motion keeps
+        arc length) and both boundaries placed by every pose at once."""
+        ri, li = self.boundary_vertices(mesh)
+        left = resample(mesh.vertices_3d[li], count)
+        right = mesh.vertices_3d[ri]
+        poses = np.asarray(poses, dtype=float)
+        rot = rodrigues(np.concatenate([poses[:, :2], np.zeros((len(poses), 1))], -1))   # (P, 3, 3)
+        shift = np.concatenate([poses[:, 2:4], np.zeros((len(poses), 1))], -1)[:, None, :]
+        turn = _rotz(2 * math.pi / self.n)
+        placed_left = left @ np.swapaxes(rot, -1, -2) + shift
+        placed_right = (right @ np.swapaxes(rot, -1, -2) + shift) @ turn.T
+        return gap_between(placed_left, placed_right)
+
+    def _fit_pose_from(self, mesh, p0: np.ndarray):
+        """Least squares of the gap over the pose from ``p0`` (scipy's Levenberg-Marquardt)
+        with the gap's own Jacobian (:meth:`_gap_with_jacobian`)."""
+        return least_squares(lambda p: self.gap(mesh, p), p0,
+                             jac=lambda p: self._gap_with_jacobian(mesh, p)[1], method="lm", max_nfev=200)
 
     def aligned_pose(self, mesh) -> np.ndarray:
         """The pose that puts the boundary creases' fitted lines on two neighbouring lateral
@@ -227,8 +287,7 @@ class RotationalDesign:
         of ``starts`` (and the flat pose), the best kept."""
         best = None
         for p0 in (*starts, np.zeros(4)):
-            res = least_squares(lambda p: self.gap(mesh, p), np.asarray(p0, float), diff_step=1e-6,
-                                method="lm", max_nfev=200)
+            res = self._fit_pose_from(mesh, np.asarray(p0, float))
             g = float(self.gap(mesh, res.x).mean())
             if best is None or g < best[0]:
                 best = (g, res.x)

@@ -6,14 +6,14 @@ import numpy as np
 
 
 def gap_between(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
-    """Distance of each point (m, 3) to the nearest edge of a polyline (k, 3), (m,)."""
-    a, b = polyline[:-1], polyline[1:]
+    """Distance of each point (..., m, 3) to the nearest edge of a polyline (..., k, 3), (..., m)."""
+    a, b = polyline[..., :-1, :], polyline[..., 1:, :]
     e = b - a
-    ee = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
-    rel = points[:, None, :] - a[None]
-    lam = np.clip(np.einsum("mij,ij->mi", rel, e) / ee, 0.0, 1.0)
-    d = np.linalg.norm(a[None] + lam[..., None] * e[None] - points[:, None, :], axis=2)
-    return d.min(axis=1)
+    ee = np.maximum((e * e).sum(-1), 1e-300)[..., None, :]
+    rel = points[..., :, None, :] - a[..., None, :, :]                 # (..., m, k-1, 3)
+    lam = np.clip((rel * e[..., None, :, :]).sum(-1) / ee, 0.0, 1.0)
+    d = rel - lam[..., None] * e[..., None, :, :]
+    return np.sqrt((d * d).sum(-1)).min(axis=-1)
 
 
 def resample(polyline: np.ndarray, count: int) -> np.ndarray:
