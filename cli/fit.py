@@ -61,7 +61,9 @@ def command(spec, target, out, report, max_points, sigma, max_evaluations, seed,
     """Fit SPEC's free control values (those that keep the crease pattern: alpha and tau in
     mode 2d; a rotational design's folded state and segment pose) and its pose to the target
     FILE by robust least squares from the spec; write the fitted spec to OUT and print the
-    distance (RMS, max), each control value's change and the developability."""
+    distance (RMS, max), each control value's change and the developability. Exit 0, 1 when
+    the fitted design fails its tolerances (e.g. crossing rulings: the fit does not constrain
+    them), 2 on bad input."""
     from curvedfold.exchange import write_atomic
     from curvedfold.exchange.points import read_target
     from curvedfold.spec import RotationalSpec, read_spec
@@ -97,3 +99,4 @@ def command(spec, target, out, report, max_points, sigma, max_evaluations, seed,
     say(f"wrote {out}" + (f", {report}" if report else ""))
     if not np.isfinite(result.rms_mm):
         raise BadInput(f"{target}: no target point could be matched")
+    raise SystemExit(0 if rep.ok else 1)
