@@ -108,7 +108,7 @@ class Paper:
         gap = np.hypot(rel[..., 0] - u * e[:, 0], rel[..., 1] - u * e[:, 1]).min(axis=-1)
         y0, y1 = a[:, 1], a[:, 1] + e[:, 1]
         straddle = (y0 > p[..., 1]) != (y1 > p[..., 1])
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # a near-horizontal edge
             x_at = a[:, 0] + (p[..., 1] - y0) * e[:, 0] / e[:, 1]
         crossings = np.sum(straddle & (x_at > p[..., 0]), axis=-1)
         return ((crossings % 2) == 1) & (gap > self.margin)

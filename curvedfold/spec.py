@@ -517,6 +517,15 @@ def _magnitudes(path: str, f: dict) -> None:
         raise _Invalid(f"{path}.samples", f"expected samples spaced at least {SPACING_MIN_MM:g} mm"
                        f" apart (at most {int(length / SPACING_MIN_MM) + 1} samples on {length:g} mm),"
                        f" got {samples}")
+    for key, top in (("alpha_deg", 90.0), ("beta_left_deg", 180.0), ("beta_right_deg", 180.0)):
+        if key not in f:
+            continue
+        values = f[key]
+        for i, v in enumerate(values if isinstance(values, list) else [values]):
+            if not 0.0 < v < top:
+                where = f"{path}.{key}" + (f"[{i}]" if isinstance(values, list) else "")
+                raise _Invalid(where, f"expected degrees in (0, {top:g}) (0 < {key[:-4]} < {top:g}),"
+                               f" got {v!r}")
     bound = curvature_bound(length, samples)
     for key in ("k2d", "k", "tau"):
         for i, v in enumerate(f.get(key, ())):
@@ -546,15 +555,15 @@ def _build_crease(path: str, f: dict) -> Crease:
     api.setdefault("start", [0.0, 0.0])
     api.setdefault("heading", 0.0)
     api.setdefault("assignment", "mountain")
-    try:
-        if mode == "2d":
-            return Crease.from_2d(**api)
-        if mode == "3d":
-            return Crease.from_3d(**api)
-        if mode == "curves":
-            return Crease.from_curves(**api)
+    # values the spline drives out of range between control values give inf or nan here;
+    # the crease refuses them (GeometryError) or the exporters do (ExportError)
+    makers = {"2d": Crease.from_2d, "3d": Crease.from_3d, "curves": Crease.from_curves,
+              "rulings": Crease.from_ruling_angles}
+    if mode == "rulings":
         api["alpha_mid"] = api.pop("alpha")
-        return Crease.from_ruling_angles(**api)
+    try:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            return makers[mode](**api)
     except GeometryError as err:
         name = spec_name(err.field) if err.field else err.field
         raise _Invalid(f"{path}.{name}" if name else path, err.detail) from err

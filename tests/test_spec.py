@@ -114,7 +114,7 @@ def test_alpha_out_of_range_names_alpha_deg(tmp_path):
     data = example_dict()
     data["crease"][0]["alpha_deg"] = [30, 95]
     err = spec_error(data, tmp_path)
-    assert err.path == "crease[0].alpha_deg"
+    assert err.path == "crease[0].alpha_deg[1]"  # the control value itself
 
 
 @pytest.mark.parametrize("mutate, path", [

@@ -300,3 +300,53 @@ def test_motion_with_failing_frames_exits_1_and_leaves_them_out(runner, tmp_path
     assert len(fold["file_frames"]) == 1  # the design only: no failing frame as a mesh
     report = json.loads((out / "motionfail.motion.json").read_text())
     assert len(report["frame_reports"]) == 3 and report["curvedfold:frames_left_out"][0]["frame"] == 1
+
+
+# -- valid input refused before -------------------------------------------------------------
+
+ADDED = """
+[[crease]]
+mode = "added"
+on = 0
+side = "left"
+points = {points}
+{extra}
+"""
+
+
+def _with_added(points, extra=""):
+    return BASE.replace("samples = 40", "samples = 100") + ADDED.format(points=points, extra=extra)
+
+
+def test_added_crease_with_end_points_on_the_outline_meets_it(tmp_path):
+    on = "[[0.0, 82.0], [50.0, 100.0], [100.0, 106.0], [150.0, 98.0], [200.0, 75.0]]"
+    out = "[[-5.0, 82.0], [50.0, 100.0], [100.0, 106.0], [150.0, 98.0], [205.0, 75.0]]"
+    reports = []
+    for name, points in (("on", on), ("out", out)):
+        (tmp_path / f"{name}.toml").write_text(_with_added(points))
+        reports.append(read_spec(tmp_path / f"{name}.toml").model().report())  # builds: no SpecError
+    assert all(r.creases[1]["crossings"] > 0 for r in reports)  # and both are judged alike
+
+
+def test_optimise_says_which_condition_fails(tmp_path):
+    out = "[[-5.0, 82.0], [50.0, 100.0], [100.0, 106.0], [150.0, 98.0], [205.0, 75.0]]"
+    (tmp_path / "o.toml").write_text(_with_added(out, 'optimize = { cost = "pairs", max_evaluations = 20 }'))
+    with pytest.raises(SpecError, match=r"crease\[1\]\.optimize: cannot optimise from the crease as given:"
+                                        r" its folding angle changes sign along the crease"):
+        read_spec(tmp_path / "o.toml").model()
+
+
+def test_keyframe_without_a_buildable_start_is_a_geometry_error():
+    from types import SimpleNamespace
+
+    from curvedfold.errors import GeometryError
+    from curvedfold.rotational import State, search
+
+    s0 = State(np.radians([30.0] * 4), np.zeros(4), np.zeros(4))
+
+    def segment(*args, **kwargs):
+        raise GeometryError("no segment")
+
+    design = SimpleNamespace(keyframes=((0, s0),), segment=segment)
+    with pytest.raises(GeometryError, match="keyframe 3: no segment can be built"):
+        search._keyframe(design, 3, {3: s0}, samples=20)

@@ -62,9 +62,15 @@ def _outline_hits(paper, curve, tangent, t_lo, t_hi, *, dense: int = 601):
     pd = curve(td)
     a, e = paper.edges
     f = _cross2(e[:, None, :], pd[None, :, :] - a[:, None, :])          # (edges, samples)
-    j, k = np.nonzero(np.sign(f[:, :-1]) * np.sign(f[:, 1:]) < 0)
+    s0, s1 = np.sign(f[:, :-1]), np.sign(f[:, 1:])
+    # a sign change, or a sample exactly on an edge's line (an end point drawn on the
+    # outline meets it): the zero is the left end of its interval, or the last sample
+    zero_last = np.zeros_like(s0, dtype=bool)
+    zero_last[:, -1] = (s1[:, -1] == 0) & (s0[:, -1] != 0)
+    j, k = np.nonzero((s0 * s1 < 0) | ((s0 == 0) & (s1 != 0)) | zero_last)
     with np.errstate(divide="ignore", invalid="ignore"):
-        frac = f[j, k] / (f[j, k] - f[j, k + 1])
+        frac = np.where(f[j, k] == 0, 0.0,
+                        np.where(f[j, k + 1] == 0, 1.0, f[j, k] / (f[j, k] - f[j, k + 1])))
     t = td[k] + frac * (td[k + 1] - td[k])
     for _ in range(4):  # Newton on cross(e, C(t) - a) = 0
         g = _cross2(e[j], curve(t) - a[j])

@@ -49,6 +49,23 @@ def _costs_of(crease: AddedCrease, inner: Surface, paper, index: int, names) -> 
     return tuple(COSTS[n](geo) for n in names)
 
 
+def _start_problem(crease: AddedCrease, inner: Surface, paper, index: int) -> str:
+    """Which condition of :func:`_costs_of` the crease breaks, in words."""
+    try:
+        geo = added_geometry(index, replace(crease, assignment=None), inner, paper)
+    except GeometryError as err:
+        return f"it cannot be built ({err.detail})"
+    a = np.degrees(geo.alpha)
+    if a.max() > 0 and a.min() < 0:
+        return (f"its folding angle changes sign along the crease ({a.min():.3g} to {a.max():.3g}"
+                " degrees: k2d passes through 0, the rulings are undefined there); the search"
+                " only moves through creases folded one way")
+    if np.abs(a).max() >= math.degrees(_ALPHA_LIMIT):
+        return (f"it folds {np.abs(a).max():.3g} degrees, at least the"
+                f" {math.degrees(_ALPHA_LIMIT):.3g} the search allows")
+    return "its cost is not finite"
+
+
 #: |alpha| an optimisation may not reach (a crease folded nearly flat onto itself)
 _ALPHA_LIMIT = math.radians(85.0)
 
@@ -164,8 +181,9 @@ def optimize(crease: AddedCrease, inner: Surface, paper, *, cost: str = "crossin
     start = np.array(base.control_points)
     first = evals(start)
     if not math.isfinite(first[0]):
-        raise GeometryError("the crease cannot be built as given, so it cannot be optimised",
-                            field="optimize")
+        problem = _start_problem(base, inner, paper, index)
+        raise GeometryError(f"cannot optimise from the crease as given: {problem}",
+                            field=f"crease[{index}].optimize")
 
     def search(cp, objective):
         best = objective(cp)

@@ -162,6 +162,11 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
         mean, _, crossed = check_state(design, st, samples=samples, model=fm)
         if best is None or (crossed > 0, mean) < best[0]:
             best = ((crossed > 0, mean), st)
+    if best is None:
+        raise GeometryError(f"keyframe {frame}: no segment can be built from any of the"
+                            f" {len(starts)} starting states (the interpolated state and the"
+                            " torsions that keep the rulings of keyframe"
+                            f" {before})", field="rotational.keyframe")
     return optimise_state(design, best[1], samples=samples)
 
 
