@@ -40,7 +40,7 @@ def with_view_options(f):
 
 
 def load_for_picture(path: Path, method, frames, to, motion_flag, *, default_motion: bool = False):
-    """(model, motion or None) of a core, sheet or rotational spec, read once.
+    """(model, None) or (model or None, motion) of a core, sheet or rotational spec, read once.
 
     The motion is made with ``frames`` or ``motion_flag``, and with ``default_motion``
     also when the spec has a [motion] table. A rotational design is drawn with the
@@ -49,9 +49,9 @@ def load_for_picture(path: Path, method, frames, to, motion_flag, *, default_mot
 
     from curvedfold.spec import RotationalSpec, read_spec
 
-    from ._common import optimisation_progress
+    from ._common import model_of, optimisation_progress
 
-    with library_errors(), optimisation_progress(path):
+    with library_errors():
         spec = read_spec(path)
     want_motion = bool(frames or motion_flag or (default_motion and getattr(spec, "motion", None)))
     with library_errors():
@@ -62,8 +62,10 @@ def load_for_picture(path: Path, method, frames, to, motion_flag, *, default_mot
             return motion.model, (motion if want_motion else None)
         if method is not None:
             spec = replace(spec, method=method)
-        model = spec.model()
-        return model, (spec.fold_motion(frames=frames, to=to) if want_motion else None)
+    if not want_motion:
+        return model_of(spec), None
+    with library_errors(), optimisation_progress(Path(spec.source)) as hook:
+        return None, spec.fold_motion(progress=hook, frames=frames, to=to)
 
 
 @click.command("render")

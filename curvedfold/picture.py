@@ -302,7 +302,7 @@ def _check_size(w: int, h: int) -> None:
 
 def render(model, *, view: str = "iso", azimuth: float | None = None, elevation: float | None = None,
            size: tuple[int, int] = (800, 600), pattern: bool = False, title: str | None = None,
-           legend: bool = True, supersample: int = 3) -> np.ndarray:
+           legend: bool = True, supersample: int = 2) -> np.ndarray:
     """A picture ``(H, W, 3) uint8`` of ``model`` (a FoldModel, Sheet, rotational frame or Mesh).
 
     ``size = (width, height)`` of the folded view in pixels; with ``pattern`` the crease
