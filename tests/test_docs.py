@@ -9,7 +9,7 @@ cut to 30 samples (small inputs: the commands and their options are what is test
 figures at 100 samples by the quoted-output test below and by the other test files).
 The heavy ones (pictures, sweeps, rotational optimisation, RGBD, benchmarks) run in the slow tier. Not run: the
 install and test commands themselves (``pip install``, ``pytest``, ``.ci/run``), which are what
-runs this test.
+runs this test, and the commands of :data:`NO_INPUT`, whose input no documented command makes.
 """
 
 import doctest
@@ -33,6 +33,9 @@ PAGES = [README] + sorted((ROOT / "docs").glob("*.md"))
 
 #: commands that are what runs this test, not something it can run
 NOT_RUN = ("pip install", "pytest", ".ci/run", "npm ", "node ")
+#: commands whose input no documented command makes (the page says where it came from)
+NO_INPUT = {"curvedfold fit curvedfold/examples/one-crease.toml --target cylinder.ply -o cyl.toml --max-points 1500":
+            "docs/fit.md's cylinder.ply (3000 points on a cylinder section) is not made by any documented command"}
 #: words that make a command or snippet heavy (slow tier)
 #: (pictures too: each takes seconds; tests/test_picture.py and test_viewer.py cover them everyday)
 HEAVY = ("curvedfold rotational", "curvedfold rgbd", "benchmarks/", "optimise_keyframes", "keyframes.toml",
@@ -58,7 +61,7 @@ def commands_of(page: Path) -> list[str]:
     out = []
     for m in re.finditer(r"```(\w*)\n(.*?)```|`((?:curvedfold|python benchmarks/)[^`]*)`", text, flags=re.S):
         if m.group(3):
-            cmd = m.group(3).strip()
+            cmd = " ".join(m.group(3).split())
             if not PLACEHOLDER.search(cmd) and len(cmd.split()) > 2 or cmd.startswith("python "):
                 out.append(cmd)
         elif m.group(1) == "bash":
@@ -117,7 +120,7 @@ def run_command(line: str, runner, done: set | None = None) -> None:
     done = set() if done is None else done
     for part in line.split("&&"):
         part = part.strip()
-        if any(part.startswith(n) for n in NOT_RUN) or part in done:
+        if any(part.startswith(n) for n in NOT_RUN) or part in done or part in NO_INPUT:
             continue
         done.add(part)
         args = shlex.split(part)
@@ -149,6 +152,8 @@ def run_page(page: Path, tmp_path, monkeypatch, *, everything: bool) -> None:
     shrink_examples()
     (tmp_path / "out").mkdir(exist_ok=True)
     (tmp_path / "docs" / "images").mkdir(parents=True, exist_ok=True)
+    for name in ("curvedfold", "benchmarks"):  # pages that name files of the repository
+        (tmp_path / name).symlink_to(ROOT / name)
     done: set = set()
     for line in commands_of(page):
         if not benchmark(line) and (everything or not heavy(line)):
@@ -180,6 +185,12 @@ def test_benchmark_scripts_the_docs_name_run(script, tmp_path, monkeypatch):
     sphere optimisations)."""
     monkeypatch.chdir(tmp_path)
     run_command(f"python {ROOT / script}", CliRunner())
+
+
+def test_the_commands_left_out_are_still_in_the_docs():
+    """NO_INPUT names commands of the pages, not forgotten ones."""
+    every = {c for p in PAGES for c in commands_of(p)}
+    assert set(NO_INPUT) <= every
 
 
 def test_the_pages_hold_commands_and_the_readme_starts_with_the_two():
