@@ -44,10 +44,12 @@ def keyframes_toml(design) -> str:
 @click.option("--bound", "bound", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Mean gap every frame must stay under, mm [spec's gap_bound_mm or 2.5].")
 @click.option("--no-optimise", is_flag=True, help="Use the spec's keyframes as they are.")
+@click.option("--target-radius", "target_radius", type=click.FloatRange(min=1.0, max=1e5), default=None,
+              help="Radius of the target sphere for the sphere metric, mm [the least-squares sphere].")
 @click.option("--collisions", is_flag=True,
               help="Also count faces of the whole model passing through each other (slow).")
 @overwrite_option
-def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
+def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwrite):
     """Build the rotational design SPEC: unless it has them (or --no-optimise), compute the
     folded state and add keyframes until every frame's mean gap between segments is under
     the bound; write DIR/NAME.svg and .fold (the whole crease pattern and the folded
@@ -93,7 +95,7 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
         motion = RotationalMotion(design)
         summary = motion.summary(collisions=collisions)
         rows = summary["frame_reports"]
-        spheres = motion_sphere_rows(motion)
+        spheres = motion_sphere_rows(motion, target_radius=target_radius)
         for r, sph in zip(rows, spheres):
             r["sphere"] = sph
         summary["sphere"] = spheres[0]
@@ -105,7 +107,8 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
         sphere_svg = plot([("RMS / R [%]", [f for f, _ in folded], [100 * s["rms_rel"] for _, s in folded]),
                            ("max / R [%]", [f for f, _ in folded], [100 * s["max_rel"] for _, s in folded])],
                           xlabel="frame (0 folded, F flat)", ylabel="visible surfaces to the sphere [% of R]",
-                          title=f"{name}: distance to the least-squares sphere")
+                          title=f"{name}: distance to the " + (f"target sphere (R {target_radius:g} mm)"
+                                                               if target_radius else "least-squares sphere"))
         gap_svg = side_by_side([gap_svg, sphere_svg])
         blobs = {
             ".svg": to_bytes(motion.model, format_for("x.svg")),
@@ -129,7 +132,8 @@ def command(spec, out_dir, bound, no_optimise, collisions, overwrite):
                    f"  {r['flatness_max']:>17.3e}  {'ok' if r['ok'] else 'FAIL'}")
     sph = summary["sphere"]
     if sph is not None:
-        click.echo(f"folded state: least-squares sphere R {sph['fit_radius_mm']:.1f} mm; visible surfaces"
+        click.echo(f"folded state: least-squares sphere R {sph['fit_radius_mm']:.1f} mm; visible surfaces to"
+                   f" the target (R {sph['target_radius_mm']:.1f} mm):"
                    f" RMS {100 * sph['rms_rel']:.2f} % and max {100 * sph['max_rel']:.2f} % of R"
                    f" ({sph['flap_faces']} of {sph['faces']} segment faces are flaps)")
     worst = max(r["gap_mean"] for r in rows)

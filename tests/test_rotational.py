@@ -382,9 +382,11 @@ def test_cli_writes_every_output_and_they_read_back(tmp_path):
     text = SMALL.format(frames=2) + "".join(_keyframe_toml(f, posed(d, folded(a)))
                                             for f, a in ((0, 40.0), (1, 20.0)))
     (tmp_path / "s.toml").write_text(text)
-    out = run_cli("rotational", "s.toml", "-o", "out", "--collisions", "--no-optimise", cwd=tmp_path)
+    out = run_cli("rotational", "s.toml", "-o", "out", "--collisions", "--no-optimise",
+                  "--target-radius", "150", cwd=tmp_path)
     assert out.returncode == 0, out.stdout + out.stderr
     summary = _read_back_outputs(tmp_path / "out", 2)
+    assert summary["sphere"]["target_radius_mm"] == 150.0 and "target (R 150.0 mm)" in out.stdout
     assert summary["keyframes"] == [0, 1, 2]
     _rebuilds_the_same_motion(tmp_path, summary)
     _validate_files(tmp_path / "out", 2)
