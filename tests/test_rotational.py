@@ -19,6 +19,7 @@ from curvedfold.rotational import (
     gap_between,
     keep_rulings,
     optimise_keyframes,
+    optimise_state,
     resample,
 )
 from curvedfold.spec import RotationalSpec, spec_from_dict
@@ -231,6 +232,29 @@ def test_every_segment_is_isometric_to_its_pattern_at_second_order():
 
 # -- the optimiser ----------------------------------------------------------------------------------
 
+def test_gap_jacobian_matches_central_differences_and_the_pose_fit_lowers_the_gap(n6):
+    d, state = n6
+    mesh = d.segment(state).mesh()
+    pose = d.aligned_pose(mesh) + np.array([0.01, -0.02, 0.3, 0.2])
+    gap, jac = d._gap_with_jacobian(mesh, pose)
+    np.testing.assert_allclose(gap, d.gap(mesh, pose), rtol=0, atol=1e-12)
+    h = 1e-6
+    numeric = np.stack([(d.gap(mesh, pose + h * e) - d.gap(mesh, pose - h * e)) / (2 * h) for e in np.eye(4)], -1)
+    assert np.abs(jac - numeric).max() < 1e-4 * np.abs(numeric).max()
+    np.testing.assert_allclose(d.gaps(mesh, np.stack([pose, pose + 0.01]))[0], gap, rtol=0, atol=1e-12)
+    fitted = d.fit_pose(mesh, d.aligned_pose(mesh))
+    assert d.gap(mesh, fitted).mean() < 0.5 * d.gap(mesh, d.aligned_pose(mesh)).mean()
+
+
+def test_optimise_state_lowers_the_gap_and_stays_admissible(n6):
+    d, state = n6
+    start = State(state.alpha * 0.95, state.tau, state.pose)
+    out, info = optimise_state(d, start, max_evaluations=5)
+    assert info["after"] <= info["before"] and info["inadmissible"] <= check_state(d, start)[2]
+    assert check_state(d, out)[0] == pytest.approx(info["after"], rel=1e-9)
+
+
+@pytest.mark.slow
 def test_optimised_keyframes_keep_every_frame_under_the_bound():
     d = RotationalDesign(n=6, k2d=[0.001, 0.001], samples=50, frames=6)
     seen = []
