@@ -231,11 +231,12 @@ class TargetFit:
 
 
 def _problem(model, gap_weight, smooth_deg, smooth_curvature):
+    from .multicrease import Sheet
     from .rotational import RotationalDesign
 
     if isinstance(model, RotationalDesign):
         return _RotationalProblem(model, gap_weight)
-    if hasattr(model, "model") and hasattr(model, "added"):
+    if isinstance(model, Sheet):
         raise GeometryError("fitting a sheet with added creases is not supported; fit its primary"
                             " crease's spec", field="crease")
     return _CreaseProblem(Controls(model, smooth_deg=smooth_deg, smooth_curvature=smooth_curvature))

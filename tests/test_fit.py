@@ -242,3 +242,14 @@ def test_fit_of_a_rotational_design_moves_its_folded_state_towards_the_points():
     assert fit.rms_mm < 0.35 * fit.start_rms_mm
     assert np.degrees(np.abs(fit.values[:4] - truth.alpha))[:3].max() < 2.5
     assert 0 in dict(fit.fitted.keyframes)
+
+
+def test_a_fit_of_a_sheet_with_added_creases_is_refused_in_one_line(tmp_path):
+    run = CliRunner().invoke(main, ["fit", str(EXAMPLES / "three-creases.toml"), "--target",
+                                    str(EXAMPLES / "three-creases.toml"), "-o", str(tmp_path / "o.toml")])
+    assert run.exit_code == 2 and "expected a target file ending in" in run.output
+    (tmp_path / "t.csv").write_text("0,0,0\n1,0,0\n0,1,0\n1,1,1\n")
+    run = CliRunner().invoke(main, ["fit", str(EXAMPLES / "three-creases.toml"), "--target",
+                                    str(tmp_path / "t.csv"), "-o", str(tmp_path / "o.toml")])
+    assert run.exit_code == 1 and "added creases" in run.output
+    assert len(run.output.strip().splitlines()) == 1 and not (tmp_path / "o.toml").exists()
