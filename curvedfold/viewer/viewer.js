@@ -34,8 +34,14 @@
   scene.add(model);
   const geometry = new THREE.BufferGeometry();
   model.add(new THREE.Mesh(geometry, front), new THREE.Mesh(geometry, back));
+  // creases as thin tubes (WebGL draws lines one pixel wide), rulings and outline as lines
+  const TUBES = ["M", "V", "C"];
+  const tubeGeometry = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
+  const tubeMaterials = {};
+  for (const key of TUBES) tubeMaterials[key] = new THREE.MeshBasicMaterial({ color: COLOURS.lines[key].rgb });
+  const tubes = {};
   const lines = {};
-  for (const key of Object.keys(lineMaterials)) {
+  for (const key of Object.keys(lineMaterials).filter((k) => !TUBES.includes(k))) {
     lines[key] = new THREE.LineSegments(new THREE.BufferGeometry(), lineMaterials[key]);
     lines[key].renderOrder = key === "F" ? 1 : 2;
     model.add(lines[key]);
@@ -64,7 +70,34 @@
       g.setAttribute("position", new THREE.BufferAttribute(edgePositions(pos, topo.edges[key] || []), 3));
       g.computeBoundingSphere();
     }
+    showTubes(pos, topo);
     draw3d();
+  }
+
+  function showTubes(pos, topo) {
+    const radius = 0.0022 * data.size;
+    const yAxis = new THREE.Vector3(0, 1, 0);
+    const a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
+    const q = new THREE.Quaternion(), m = new THREE.Matrix4(), s = new THREE.Vector3();
+    for (const key of TUBES) {
+      if (tubes[key]) { model.remove(tubes[key]); tubes[key].dispose(); delete tubes[key]; }
+      const e = topo.edges[key] || [];
+      if (!e.length) continue;
+      const mesh = new THREE.InstancedMesh(tubeGeometry, tubeMaterials[key], e.length / 2);
+      for (let i = 0; i < e.length / 2; i++) {
+        a.fromArray(pos, e[2 * i] * 3);
+        b.fromArray(pos, e[2 * i + 1] * 3);
+        d.subVectors(b, a);
+        const len = d.length();
+        q.setFromUnitVectors(yAxis, len > 0 ? d.divideScalar(len) : yAxis);
+        m.compose(a.add(b).multiplyScalar(0.5), q, s.set(radius, len + radius, radius));
+        mesh.setMatrixAt(i, m);
+      }
+      mesh.instanceMatrix.needsUpdate = true;
+      mesh.computeBoundingSphere();
+      model.add(mesh);
+      tubes[key] = mesh;
+    }
   }
 
   function frameCamera() {
