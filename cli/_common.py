@@ -59,6 +59,15 @@ def library_errors():
         raise click.ClickException(str(err)) from None
 
 
+def require_opencv() -> None:
+    """A one-line error (exit 1) when OpenCV, the rgbd extra, is not installed."""
+    try:
+        import cv2  # noqa: F401
+    except ImportError:
+        raise click.ClickException("this needs OpenCV: pip install 'curvedfold[rgbd]' "
+                                   "(opencv-python-headless)") from None
+
+
 def say(message: str) -> None:
     """A message for people, on stderr."""
     click.echo(message, err=True)

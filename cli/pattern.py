@@ -57,7 +57,7 @@ def command(spec, out, dots, dot_seed, pitch_mm, png_px_per_mm, overwrite):
     from curvedfold.rgbd.pattern import texture
 
     if png_px_per_mm > 0:
-        from .rgbd import require_opencv
+        from ._common import require_opencv
 
         require_opencv()
     model = load(spec)

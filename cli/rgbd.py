@@ -10,7 +10,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ._common import (BadInput, check_targets, fail_input, library_errors, load_spec_file, model_of,
+from ._common import (BadInput, require_opencv, check_targets, fail_input, library_errors, load_spec_file, model_of,
                       overwrite_option, progress, say)
 from .pattern import dot_seed_option, dots_option, make_pattern, parse_dots, pitch_option
 
@@ -49,15 +49,6 @@ def command() -> None:
     recovers each surface's point cloud, rulings and polygon model, and fit fits the
     spec's crease parameters to the capture."""
     require_opencv()
-
-
-def require_opencv() -> None:
-    """A one-line error (exit 1) when OpenCV, the rgbd extra, is not installed."""
-    try:
-        import cv2  # noqa: F401
-    except ImportError:
-        raise click.ClickException("this needs OpenCV: pip install 'curvedfold[rgbd]' "
-                                   "(opencv-python-headless)") from None
 
 
 @command.command("synth")

@@ -65,7 +65,7 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
     from curvedfold.exchange.panels import side_by_side
     from curvedfold.exchange.svg import plot
     from curvedfold.rotational.sphere import motion_sphere_rows
-    from curvedfold.rotational import RotationalMotion, optimise_keyframes
+    from curvedfold.rotational import GAP_MARGIN, RotationalMotion, optimise_keyframes
     from curvedfold.spec import RotationalSpec, read_spec
 
     with library_errors():
@@ -90,7 +90,7 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
                     f" ({info['evaluations']} evaluations{why})")
 
             say(f"{name}: computing the folded state (frame 0), then keyframes until every frame's"
-                f" mean gap is under {0.6 * design.gap_bound:.3g} mm")
+                f" mean gap is under {GAP_MARGIN * design.gap_bound:.3g} mm")
             design, _ = optimise_keyframes(design, progress=progress)
         motion = RotationalMotion(design)
         summary = motion.summary(collisions=collisions)

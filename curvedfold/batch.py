@@ -165,11 +165,13 @@ def parse_set(text: str) -> tuple[str, list[float]]:
     if not _PATH.match(path):
         raise SpecError(f"expected a field path such as crease[0].alpha_deg[1], got {path!r}",
                         path="--set")
+    bad = SpecError(f"expected start:stop:step with a step towards stop, or a list of numbers,"
+                    f" got {values!r}", path=path)
     try:
         if ":" in values:
             parts = [float(v) for v in values.split(":")]
             if len(parts) != 3 or parts[2] == 0 or (parts[1] - parts[0]) / parts[2] < 0:
-                raise ValueError
+                raise bad
             steps = (parts[1] - parts[0]) / parts[2] + 1e-9
             if not math.isfinite(steps) or steps >= SWEEP_MAX:
                 raise SpecError(f"expected at most {SWEEP_MAX} values (the bound of a sweep), got"
@@ -180,9 +182,8 @@ def parse_set(text: str) -> tuple[str, list[float]]:
             grid = [float(v) for v in values.split(",") if v.strip()]
     except SpecError:
         raise
-    except ValueError:
-        raise SpecError(f"expected start:stop:step with a step towards stop, or a list of numbers,"
-                        f" got {values!r}", path=path) from None
+    except ValueError:  # a value that is no number
+        raise bad from None
     if not grid:
         raise SpecError("expected at least one value", path=path)
     if len(grid) > SWEEP_MAX:
@@ -255,6 +256,16 @@ def batchable(sets: Sequence[tuple[str, list[float]]]) -> bool:
     return all(_CONTROL.match(p) for p, _ in sets)
 
 
+def _one_report(data: dict, name: str):
+    """The report of one design of a sweep, or the library error that says why it has none."""
+    from .spec import spec_from_dict
+
+    try:
+        return spec_from_dict(data, source=f"<{name}>").model().report(collisions=True)
+    except CurvedFoldError as err:
+        return err
+
+
 def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: int = 256,
                   source: str = "<spec>", progress: Callable[[int], None] | None = None):
     """Reports of a sweep over crease[0]'s control values, through the batch axis.
@@ -284,21 +295,17 @@ def sweep_reports(data: dict, grid: Sequence[tuple[str, dict, dict]], *, chunk: 
                 if int(idx) >= controls[key].shape[-1]:
                     raise SpecError("no such control value", path=path)
                 controls[key][i, int(idx)] = to_api(field, value)
-        try:
-            if base.added or base.trims:  # a whole sheet is built one design at a time
-                raise CurvedFoldError("several creases")
-            batch = base.model().replace(creases=(crease.replace(controls=controls),))
-            reports = batch.reports()
-            # self-collisions member by member, so that the verdict is check's
-            reports = [replace(r, name=name, collisions=int(len(self_intersections(batch.mesh(i)))))
-                       for i, (r, (name, _, _)) in enumerate(zip(reports, part))]
-        except CurvedFoldError:
-            reports = []
-            for name, d, _ in part:
-                try:
-                    reports.append(spec_from_dict(d, source=f"<{name}>").model().report(collisions=True))
-                except CurvedFoldError as err:
-                    reports.append(err)
+        reports = None
+        if not (base.added or base.trims):  # a whole sheet is built one design at a time
+            try:
+                batch = base.model().replace(creases=(crease.replace(controls=controls),))
+                # self-collisions member by member, so that the verdict is check's
+                reports = [replace(r, name=name, collisions=int(len(self_intersections(batch.mesh(i)))))
+                           for i, (r, (name, _, _)) in enumerate(zip(batch.reports(), part))]
+            except CurvedFoldError:
+                reports = None  # some design of the chunk is invalid: one at a time
+        if reports is None:
+            reports = [_one_report(d, name) for name, d, _ in part]
         out.extend(reports)
         if progress:
             progress(len(part))

@@ -29,6 +29,7 @@ from .strips import Strips
 
 __all__ = [
     "strip_figures",
+    "crossing_areas",
     "ring_figures",
     "face_figures",
     "Tolerance",
@@ -157,19 +158,26 @@ def face_isometry(mesh: Mesh) -> np.ndarray:
     return _mesh_rings(mesh)[2]
 
 
-def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
-    """Cost_A (7.1): the areas of the triangles I Y_i Y_i+1 of neighbouring rulings that
-    cross at I, summed over both sides, (...)."""
-    o0, o1 = P2[..., None, :-1, :], P2[..., None, 1:, :]
-    y0, y1 = Q2[..., :-1, :], Q2[..., 1:, :]
+def crossing_areas(o0, y0, o1, y1, use) -> np.ndarray:
+    """Eq. (7.1), the one Cost_A kernel: for neighbouring rulings ``o0 -> y0`` and
+    ``o1 -> y1`` (2D, ``(..., 2)``) that cross at ``I`` (where ``use``), the area of the
+    triangle ``I y0 y1``; 0 elsewhere, (...). Cost_A is their sum."""
     d0, d1 = y0 - o0, y1 - o1
     t, u, den = intersection_params(o0, d0, o1, d1)
-    p = np.arange(st.n_path - 1)
-    spokes = (p > st.a[..., None]) & (p + 1 < st.b[..., None] + 2)  # both are rulings
-    hit = spokes[..., None, :] & (np.abs(den) > 1e-300) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
+    hit = use & (np.abs(den) > 1e-300) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
     i = o0 + np.where(hit, t, 0.0)[..., None] * d0
     area = 0.5 * np.abs(cross2(y0 - i, y1 - i))
-    return np.where(hit, area, 0.0).sum(axis=(-2, -1))
+    return np.where(hit, area, 0.0)
+
+
+def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
+    """Cost_A, Eq. (7.1): the areas of the triangles I Y_i Y_i+1 of neighbouring rulings
+    that cross at I, summed over both sides, (...)."""
+    o0, o1 = P2[..., None, :-1, :], P2[..., None, 1:, :]
+    y0, y1 = Q2[..., :-1, :], Q2[..., 1:, :]
+    p = np.arange(st.n_path - 1)
+    spokes = (p > st.a[..., None]) & (p + 1 < st.b[..., None] + 2)  # both are rulings
+    return crossing_areas(o0, y0, o1, y1, spokes[..., None, :]).sum(axis=(-2, -1))
 
 
 def strip_figures(st: Strips) -> dict[str, np.ndarray]:

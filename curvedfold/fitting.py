@@ -27,7 +27,7 @@ from functools import cached_property
 import numpy as np
 
 from .errors import GeometryError
-from .geometry import rotation_from_vector
+from .geometry import rigid_fit, rotation_from_vector
 
 __all__ = ["Controls", "free_fields", "kabsch", "rotation_vector", "solve"]
 
@@ -52,12 +52,9 @@ def free_fields(crease) -> tuple[str, ...]:
 
 
 def kabsch(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation and translation minimising ``|R a + t - b|`` over point pairs ``(n, 3)``."""
-    ca, cb = a.mean(axis=0), b.mean(axis=0)
-    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    return R, cb - R @ ca
+    """Rotation and translation minimising ``|R a + t - b|`` over point pairs ``(n, 3)``
+    (:func:`curvedfold.geometry.rigid_fit`)."""
+    return rigid_fit(a, b)
 
 
 def build(model, crease, fields, values):

@@ -27,7 +27,6 @@ discretisation error of the ruling model itself (O(h^3) per face).
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 
 import numpy as np
@@ -36,6 +35,7 @@ from scipy.interpolate import CubicSpline
 __all__ = [
     "cross",
     "rotation_from_vector",
+    "rigid_fit",
     "spline_weights",
     "spline_weights_at",
     "gauss_nodes",
@@ -103,7 +103,13 @@ def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def rodrigues(omega: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``exp([omega]x)``, shape (..., 3, 3), for rotation vectors (..., 3).
+    """Rotation matrices ``exp([omega]x)``, shape (..., 3, 3), for rotation vectors (..., 3):
+    the library's one rotation kernel (:func:`rotation_from_vector` and the rotational
+    designs' turns use it; tests/test_geometry.py holds it to scipy's ``Rotation`` at
+    1e-13). It is kept rather than ``Rotation.from_rotvec(...).as_matrix()`` because
+    scipy's quaternion form rounds differently (the diagonal of a turn about z is not
+    exactly 1), which moved the bundled examples' vertices by up to 6e-8 mm and changed
+    the topology of one motion frame at a rounding tie.
 
     .. math:: R = I + \\frac{\\sin\\theta}{\\theta} K + \\frac{1 - \\cos\\theta}{\\theta^2} K^2,
         \\qquad K^2 = \\omega \\omega^T - \\theta^2 I
@@ -206,11 +212,33 @@ def integrate_frenet(
 
 
 def rotation_from_vector(v) -> np.ndarray:
-    """Rotation matrix of a rotation vector (radians), Rodrigues' formula."""
-    v = np.asarray(v, dtype=float)
-    angle = float(np.linalg.norm(v))
-    if angle < 1e-15:
-        return np.eye(3)
-    k = v / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+    """Rotation matrix (3, 3) of one rotation vector (radians): :func:`rodrigues`.
+
+    >>> np.round(rotation_from_vector([0.0, 0.0, np.pi / 2]), 12).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    return rodrigues(np.asarray(v, dtype=float).reshape(3))
+
+
+def rigid_fit(src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares rigid maps ``dst ~ src @ R^T + t`` (Kabsch, no reflection), batched:
+    the library's one rigid fit.
+
+    ``src, dst (..., n, 3)`` with n >= 3 points not all on one line; returns
+    ``R (..., 3, 3)`` and ``t (..., 3)``.
+
+    >>> src = np.array([[0.0, 0, 0], [1, 0, 0], [0, 2, 0], [0, 0, 3]])
+    >>> turn = rotation_from_vector([0.0, 0.0, np.pi / 2])
+    >>> R, t = rigid_fit(src, src @ turn.T + [1.0, 2.0, 3.0])
+    >>> bool(np.allclose(R, turn)), np.round(t, 12).tolist()
+    (True, [1.0, 2.0, 3.0])
+    """
+    cs, cd = src.mean(-2), dst.mean(-2)
+    h = np.swapaxes(src - cs[..., None, :], -1, -2) @ (dst - cd[..., None, :])
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(np.swapaxes(vt, -1, -2) @ np.swapaxes(u, -1, -2)))
+    d = np.where(d == 0, 1.0, d)
+    diag = np.ones(d.shape + (3,))
+    diag[..., 2] = d
+    r = np.swapaxes(vt, -1, -2) @ (diag[..., :, None] * np.swapaxes(u, -1, -2))
+    return r, cd - np.einsum("...j,...ij->...i", cs, r)

@@ -1,4 +1,5 @@
-"""Rulings: angles (2.8, 2.9), 2D and 3D directions (2.10, 2.11), lengths, crossings.
+"""Rulings: angles (Eqs. (2.8), (2.9)), 3D directions (Eqs. (2.10), (2.11)), 2D directions
+(DESIGN.md), lengths, crossings.
 
 With the top-side Frenet frame of DESIGN.md and beta in (0, pi) measured from T:
 
@@ -35,10 +36,19 @@ __all__ = [
 
 
 def ruling_angles(k, tau, alpha, dalpha) -> tuple[np.ndarray, np.ndarray]:
-    """beta_L, beta_R in (0, pi) from (2.8), (2.9); arrays broadcast, shape (...).
+    """beta_L, beta_R in (0, pi) from Eqs. (2.8), (2.9); arrays broadcast, shape (...).
 
     Computed as ``atan2(|k sin a|, sign(k sin a) (tau -+ alpha'))``, which is the
-    arccotangent of the quotient without dividing by k sin(alpha).
+    arccotangent of the quotient without dividing by k sin(alpha). A circle folded at a
+    constant angle without torsion has radial rulings (a cone), and torsion slants both
+    sides the same way:
+
+    >>> bl, br = ruling_angles(0.01, 0.0, 0.5, 0.0)
+    >>> float(np.degrees(bl)), float(np.degrees(br))
+    (90.0, 90.0)
+    >>> bl, br = ruling_angles(0.01, 0.01 * np.sin(0.5), 0.5, 0.0)
+    >>> round(float(np.degrees(bl)), 9), round(float(np.degrees(br)), 9)
+    (45.0, 45.0)
     """
     return angles_from_cotangent(k * np.sin(alpha), tau, dalpha)
 
@@ -63,7 +73,7 @@ def directions_2d(beta, T2d, N2d, side: str) -> np.ndarray:
 
 
 def directions_3d(beta, alpha, T, N, B, side: str) -> np.ndarray:
-    """Unit 3D ruling directions (..., N, 3) of ``side`` in the mountain frame (2.10, 2.11)."""
+    """Unit 3D ruling directions (..., N, 3) of ``side`` in the mountain frame, Eqs. (2.10), (2.11)."""
     sign = -1.0 if side == "left" else 1.0
     sb = np.sin(beta)[..., None]
     return (np.cos(beta)[..., None] * T + sign * sb * np.cos(alpha)[..., None] * N

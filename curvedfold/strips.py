@@ -43,28 +43,12 @@ from functools import cached_property
 import numpy as np
 
 from .errors import GeometryError
+from .geometry import rigid_fit as rigid_fit_batch
 from .mesh import Mesh
 
 __all__ = ["Strips", "build_strips", "rigid_fit_batch"]
 
 _EPS = 1e-9
-
-
-def rigid_fit_batch(src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Least-squares rigid maps ``dst ~ src @ R^T + t`` (Kabsch, no reflection), batched.
-
-    ``src, dst (..., n, 3)`` with n >= 3 points not all on one line; returns
-    ``R (..., 3, 3)`` and ``t (..., 3)``.
-    """
-    cs, cd = src.mean(-2), dst.mean(-2)
-    h = np.swapaxes(src - cs[..., None, :], -1, -2) @ (dst - cd[..., None, :])
-    u, _, vt = np.linalg.svd(h)
-    d = np.sign(np.linalg.det(np.swapaxes(vt, -1, -2) @ np.swapaxes(u, -1, -2)))
-    d = np.where(d == 0, 1.0, d)
-    diag = np.ones(d.shape + (3,))
-    diag[..., 2] = d
-    r = np.swapaxes(vt, -1, -2) @ (diag[..., :, None] * np.swapaxes(u, -1, -2))
-    return r, cd - np.einsum("...j,...ij->...i", cs, r)
 
 
 def _rows(idx: np.ndarray) -> tuple:

@@ -25,8 +25,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings", "curvedfold.multicrease.sheet",
-           "curvedfold.mesh", "curvedfold.developability", "curvedfold.spec", "curvedfold.rgbd.pattern"]
+#: the modules with docstring examples (each must run at least one)
+MODULES = ["curvedfold.crease", "curvedfold.model", "curvedfold.geometry", "curvedfold.rulings",
+           "curvedfold.multicrease.sheet", "curvedfold.contracts", "curvedfold.study", "curvedfold.rgbd.pattern"]
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 PAGES = [README] + sorted((ROOT / "docs").glob("*.md"))
@@ -47,6 +48,7 @@ PLACEHOLDER = re.compile(r"\b(SPEC|DIR|FILE|NAME|PATH|ADDR|CAPTURE|N|OUT|FIGURE|
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f"{name} has no docstring examples to run"
     assert result.failed == 0
 
 

@@ -117,21 +117,35 @@ def test_near_flat_states_stay_exact_and_finite():
         assert np.abs(mesh.vertices_3d[:, 2]).max() < 1e3 * alpha
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    k2d=st.lists(st.floats(0.004, 0.01), min_size=2, max_size=5),
-    alpha=st.lists(st.floats(5.0, 60.0), min_size=2, max_size=5),
-    tau=st.lists(st.floats(-0.001, 0.001), min_size=2, max_size=5),
-    samples=st.sampled_from([20, 40, 100]),
-)
-def test_random_designs_are_exact(k2d, alpha, tau, samples):
-    try:
-        c = cf.Crease.from_2d(k2d=k2d, alpha=np.radians(alpha), tau=tau, length=260.0,
-                              samples=samples, start=(-14.0, 17.0), heading=np.radians(50))
-        model = cf.FoldModel(PAPER, (c,), method="exact")
-        mesh = model.mesh()
-    except cf.CurvedFoldError:
-        return
-    if model.report().crossings:
-        return  # crossing rulings are no foldable pattern
-    assert_exact(mesh)
+#: the generated cases of test_random_designs_are_exact that must be built (not rejected) for it to count (derandomized: the
+#: same cases every run)
+MIN_BUILT_RANDOM_DESIGNS_ARE_EXACT = 15
+
+
+def test_random_designs_are_exact():
+    built = []
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+    @given(
+        k2d=st.lists(st.floats(0.004, 0.01), min_size=2, max_size=5),
+        alpha=st.lists(st.floats(5.0, 60.0), min_size=2, max_size=5),
+        tau=st.lists(st.floats(-0.001, 0.001), min_size=2, max_size=5),
+        samples=st.sampled_from([20, 40, 100]),
+    )
+    def case(k2d, alpha, tau, samples):
+        try:
+            c = cf.Crease.from_2d(k2d=k2d, alpha=np.radians(alpha), tau=tau, length=260.0,
+                                  samples=samples, start=(-14.0, 17.0), heading=np.radians(50))
+            model = cf.FoldModel(PAPER, (c,), method="exact")
+            mesh = model.mesh()
+        except cf.CurvedFoldError:
+            return
+        if model.report().crossings:
+            return  # crossing rulings are no foldable pattern
+        built.append(1)
+        assert_exact(mesh)
+
+    case()
+    assert len(built) >= MIN_BUILT_RANDOM_DESIGNS_ARE_EXACT, f"only {len(built)} generated cases were built"
+
+

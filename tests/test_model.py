@@ -161,31 +161,43 @@ def test_batched_model_rulings_match_members(paper200):
         assert batch[i].report().crossings == 0
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    k2d=st.lists(st.floats(0.002, 0.02), min_size=2, max_size=6),
-    alpha=st.lists(st.floats(1.0, 85.0), min_size=2, max_size=6),
-    tau=st.lists(st.floats(-0.003, 0.003), min_size=2, max_size=6),
-    sign=st.sampled_from([1.0, -1.0]),
-    start=st.tuples(st.floats(-30, 100), st.floats(-30, 100)),
-    heading=st.floats(-180, 180),
-    length=st.floats(30, 400),
-    samples=st.integers(5, 120),
-)
-def test_random_smooth_designs_never_give_nan_or_a_traceback(k2d, alpha, tau, sign, start, heading,
-                                                              length, samples):
-    paper = cf.Paper.rectangle(200.0, 200.0)
-    try:
-        c = cf.Crease.from_2d(k2d=sign * np.array(k2d), alpha=np.radians(alpha), tau=tau,
-                              length=length, samples=samples, start=start, heading=np.radians(heading))
-        model = cf.FoldModel(paper, (c,))
-        mesh = model.mesh()
-        report = model.report()
-    except cf.CurvedFoldError:
-        return
-    assert np.all(np.isfinite(mesh.vertices_3d)) and np.all(np.isfinite(mesh.vertices_2d))
-    values = [v for v in report.to_dict().values() if isinstance(v, float)]
-    assert np.all(np.isfinite(values))
+#: the generated cases of test_random_smooth_designs_never_give_nan_or_a_traceback that must be built (not rejected) for it to count (derandomized: the
+#: same cases every run)
+MIN_BUILT_RANDOM_SMOOTH_DESIGNS_NEVER_GIVE_NAN_OR_A_TRACEBACK = 20
+
+
+def test_random_smooth_designs_never_give_nan_or_a_traceback():
+    built = []
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+    @given(
+        k2d=st.lists(st.floats(0.002, 0.02), min_size=2, max_size=6),
+        alpha=st.lists(st.floats(1.0, 85.0), min_size=2, max_size=6),
+        tau=st.lists(st.floats(-0.003, 0.003), min_size=2, max_size=6),
+        sign=st.sampled_from([1.0, -1.0]),
+        start=st.tuples(st.floats(-30, 100), st.floats(-30, 100)),
+        heading=st.floats(-180, 180),
+        length=st.floats(30, 400),
+        samples=st.integers(5, 120),
+    )
+    def case(k2d, alpha, tau, sign, start, heading,
+                                                                  length, samples):
+        paper = cf.Paper.rectangle(200.0, 200.0)
+        try:
+            c = cf.Crease.from_2d(k2d=sign * np.array(k2d), alpha=np.radians(alpha), tau=tau,
+                                  length=length, samples=samples, start=start, heading=np.radians(heading))
+            model = cf.FoldModel(paper, (c,))
+            mesh = model.mesh()
+            report = model.report()
+        except cf.CurvedFoldError:
+            return
+        built.append(1)
+        assert np.all(np.isfinite(mesh.vertices_3d)) and np.all(np.isfinite(mesh.vertices_2d))
+        values = [v for v in report.to_dict().values() if isinstance(v, float)]
+        assert np.all(np.isfinite(values))
+
+    case()
+    assert len(built) >= MIN_BUILT_RANDOM_SMOOTH_DESIGNS_NEVER_GIVE_NAN_OR_A_TRACEBACK, f"only {len(built)} generated cases were built"
 
 
 def _reference_figures(model):

@@ -489,32 +489,44 @@ def test_added_creases_on_the_exact_primary():
     assert face_flatness(mesh)[untouched].max() < 1e-9
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(offset=st.floats(35.0, 65.0), bend=st.floats(-12.0, 12.0), side=st.sampled_from(["left", "right"]))
-def test_random_added_creases_build_or_say_why(offset, bend, side):
-    """An added crease drawn as an offset of the primary, bent by a random amount: either a
-    one-line error naming the crease, or a sheet whose coordinates are finite, whose faces
-    cover the paper once and which is isometric to its pattern wherever no rulings cross."""
-    model = spec_from_dict(example("one-crease"), source="one.toml").model()
-    x, n2 = model.crease.X2d, model.crease.N2d
-    sign = -1.0 if side == "left" else 1.0
-    s = np.linspace(0.0, 1.0, len(x))
-    pts = x + sign * (offset + bend * np.sin(np.pi * s))[:, None] * n2
-    inside = np.flatnonzero(PAPER.contains(pts))
-    if len(inside) < 10:
-        return
-    pts = pts[max(inside[0] - 4, 0): inside[-1] + 5]
-    try:
-        sheet = Sheet(model, (AddedCrease.from_points(pts, on=0, side=side),))
-        mesh, report = sheet.mesh(), sheet.report()
-    except GeometryError as err:
-        assert err.field.startswith("crease[1]") and "\n" not in str(err)
-        return
-    assert np.all(np.isfinite(mesh.vertices_3d))
-    if report.crossings == 0 and not report.creases[1]["fans_crossed"]:
-        area = sum(shapely.Polygon(mesh.vertices_2d[f]).area for f in mesh.faces)
-        assert area == pytest.approx(PAPER.area, rel=1e-9)
-        assert report.isometry_max < 1e-3
+#: the generated cases of test_random_added_creases_build_or_say_why that must be built (not rejected) for it to count (derandomized: the
+#: same cases every run)
+MIN_BUILT_RANDOM_ADDED_CREASES_BUILD_OR_SAY_WHY = 8
+
+
+def test_random_added_creases_build_or_say_why():
+    built = []
+
+    @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+    @given(offset=st.floats(35.0, 65.0), bend=st.floats(-12.0, 12.0), side=st.sampled_from(["left", "right"]))
+    def case(offset, bend, side):
+        """An added crease drawn as an offset of the primary, bent by a random amount: either a
+        one-line error naming the crease, or a sheet whose coordinates are finite, whose faces
+        cover the paper once and which is isometric to its pattern wherever no rulings cross."""
+        model = spec_from_dict(example("one-crease"), source="one.toml").model()
+        x, n2 = model.crease.X2d, model.crease.N2d
+        sign = -1.0 if side == "left" else 1.0
+        s = np.linspace(0.0, 1.0, len(x))
+        pts = x + sign * (offset + bend * np.sin(np.pi * s))[:, None] * n2
+        inside = np.flatnonzero(PAPER.contains(pts))
+        if len(inside) < 10:
+            return
+        pts = pts[max(inside[0] - 4, 0): inside[-1] + 5]
+        try:
+            sheet = Sheet(model, (AddedCrease.from_points(pts, on=0, side=side),))
+            mesh, report = sheet.mesh(), sheet.report()
+        except GeometryError as err:
+            assert err.field.startswith("crease[1]") and "\n" not in str(err)
+            return
+        built.append(1)
+        assert np.all(np.isfinite(mesh.vertices_3d))
+        if report.crossings == 0 and not report.creases[1]["fans_crossed"]:
+            area = sum(shapely.Polygon(mesh.vertices_2d[f]).area for f in mesh.faces)
+            assert area == pytest.approx(PAPER.area, rel=1e-9)
+            assert report.isometry_max < 1e-3
+
+    case()
+    assert len(built) >= MIN_BUILT_RANDOM_ADDED_CREASES_BUILD_OR_SAY_WHY, f"only {len(built)} generated cases were built"
 
 
 def test_optimisation_reports_progress_to_a_hook():

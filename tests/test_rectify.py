@@ -153,24 +153,36 @@ def test_motion_rectifies_every_frame():
     np.testing.assert_allclose(end.vertices_3d[:, 2], 0.0, atol=1e-9)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(k0=st.floats(0.002, 0.015), k1=st.floats(-0.015, -0.002),
-       alpha=st.lists(st.floats(5.0, 70.0), min_size=2, max_size=5),
-       tau=st.lists(st.floats(-0.002, 0.002), min_size=2, max_size=5),
-       samples=st.integers(10, 120), rectify=st.booleans())
-def test_inflected_creases_never_give_nan(k0, k1, alpha, tau, samples, rectify):
-    try:
-        c = cf.Crease.from_2d(k2d=[k0, k1], alpha=np.radians(alpha), tau=tau, length=260.0,
-                              samples=samples, start=(-14.0, 100.0), heading=0.2)
-        if rectify:
-            c = c.rectified()
-        model = cf.FoldModel(PAPER, (c,))
-        mesh = model.mesh()
-        r = model.report()
-    except cf.CurvedFoldError:
-        return
-    assert np.all(np.isfinite(mesh.vertices_3d))
-    assert all(np.isfinite(v) for v in r.to_dict().values() if isinstance(v, float))
+#: the generated cases of test_inflected_creases_never_give_nan that must be built (not rejected) for it to count (derandomized: the
+#: same cases every run)
+MIN_BUILT_INFLECTED_CREASES_NEVER_GIVE_NAN = 30
+
+
+def test_inflected_creases_never_give_nan():
+    built = []
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+    @given(k0=st.floats(0.002, 0.015), k1=st.floats(-0.015, -0.002),
+           alpha=st.lists(st.floats(5.0, 70.0), min_size=2, max_size=5),
+           tau=st.lists(st.floats(-0.002, 0.002), min_size=2, max_size=5),
+           samples=st.integers(10, 120), rectify=st.booleans())
+    def case(k0, k1, alpha, tau, samples, rectify):
+        try:
+            c = cf.Crease.from_2d(k2d=[k0, k1], alpha=np.radians(alpha), tau=tau, length=260.0,
+                                  samples=samples, start=(-14.0, 100.0), heading=0.2)
+            if rectify:
+                c = c.rectified()
+            model = cf.FoldModel(PAPER, (c,))
+            mesh = model.mesh()
+            r = model.report()
+        except cf.CurvedFoldError:
+            return
+        built.append(1)
+        assert np.all(np.isfinite(mesh.vertices_3d))
+        assert all(np.isfinite(v) for v in r.to_dict().values() if isinstance(v, float))
+
+    case()
+    assert len(built) >= MIN_BUILT_INFLECTED_CREASES_NEVER_GIVE_NAN, f"only {len(built)} generated cases were built"
 
 
 @pytest.mark.parametrize("table, path", [

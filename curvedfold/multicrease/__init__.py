@@ -14,7 +14,7 @@ developable surface there, and makes a new surface beyond it (8.1.2):
 3. Its Frenet frame, curvature and torsion come from the 3D vertices as a
    function of the spline parameter, by local quartic fits (five vertices,
    unequal spacing): tangent to fourth order, curvature to third, torsion to
-   second. This replaces the thesis's three-vertex formulas (6.1)-(6.5),
+   second. This replaces the thesis's three-vertex formulas Eqs. (6.1)-(6.5),
    which are first order on unequal spacing.
 4. Folding angle (8.1.2 asks for the angle between N and the inner rulings
    projected to the normal plane; this is the same angle, written without a
@@ -26,13 +26,13 @@ developable surface there, and makes a new surface beyond it (8.1.2):
    normal curvature; + where the inner side is the crease's left). So
    ``alpha = atan(k_n / k2d)`` with the sign of DESIGN.md (alpha > 0 is a
    mountain, seen from the front), and k sin(alpha), the denominator of
-   (2.8), (2.9), is the normal curvature itself. Everything is computed in
-   the physical frame (a valley primary is already mirrored), where (2.8) to
-   (2.11) hold unchanged.
+   Eqs. (2.8), (2.9), is the normal curvature itself. Everything is computed in
+   the physical frame (a valley primary is already mirrored), where Eq. (2.8) to
+   Eq. (2.11) hold unchanged.
 5. The inner ruling angle is exact (the inner surface's ruling reversed,
-   8.1.2: ``r_L^Rj = -r_Ri``); adding (2.8) and (2.9) gives the outer one,
-   ``cot beta_out = 2 tau / (k sin alpha) - cot beta_in``; 3D and 2D outer
-   rulings by (2.10), (2.11), cast to the outline. Where k sin(alpha) = 0
+   8.1.2: ``r_L^Rj = -r_Ri``); adding Eqs. (2.8) and (2.9) gives the outer one,
+   ``cot beta_out = 2 tau / (k sin alpha) - cot beta_in``; 3D outer rulings
+   by Eqs. (2.10), (2.11), 2D ones as in DESIGN.md, cast to the outline. Where k sin(alpha) = 0
    (the sheet flat there) the outer rulings continue the inner ones.
 6. Knots: the cubic B-spline's third derivative jumps at t = 1 and 2, so the
    torsion and the outer ruling angle jump there (by tens of degrees for a
@@ -71,8 +71,8 @@ surface already built. Trims (8.1.4) come first: the sheet is cut along them
 (the side away from the primary crease's middle removed) and everything is cast
 onto what is left, so rulings end on the trim and no face is cut afterwards.
 
-Costs (8.1.3): :func:`cost_area` (7.1), :func:`cost_tau` (7.2),
-:func:`cost_beta` (7.3), and :func:`cost_pairs` (every crossing pair, which
+Costs (8.1.3): :func:`cost_area` Eq. (7.1), :func:`cost_tau` Eq. (7.2),
+:func:`cost_beta` Eq. (7.3), and :func:`cost_pairs` (every crossing pair, which
 Cost_A misses when rulings cross far from their neighbours); :func:`try_move`
 (input mode ii) and :func:`optimize` (mode iii: the thesis's local search, or
 a scipy method), both per crease on its surface.

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..segments import cross2 as _cross2  # the library's one 2D cross product
 
-def _cross2(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+__all__ = ["_cross2", "_unit"]
 
 
 def _unit(v):

@@ -11,8 +11,9 @@ from shapely.ops import split
 
 from ..errors import GeometryError
 from ..mesh import Mesh, triangulate
-from ..strips import rigid_fit_batch
+from ..geometry import rigid_fit
 from ._vectors import _cross2, _unit
+from .design import side_letter
 from .geometry import AddedGeometry
 
 
@@ -76,7 +77,7 @@ class _Assembly:
         self.seg_crease += [crease] * len(a2)
 
     def faces_of(self, crease: int, side: str) -> list[int]:
-        letter = "L" if side == "left" else "R"
+        letter = side_letter(side)
         return [f for f in range(len(self.faces)) if self.crease[f] == crease and self.side[f] == letter]
 
     def lift(self, points2d: np.ndarray, faces: Sequence[int]) -> np.ndarray:
@@ -391,7 +392,7 @@ def _corner_ids(asm: _Assembly, sel, src2, src3) -> list:
         return []
     p2 = asm.paper.outline[sel]
     s3 = np.c_[src2, np.zeros(len(src2))]
-    rot, tr = rigid_fit_batch(s3[None], src3[None])
+    rot, tr = rigid_fit(s3[None], src3[None])
     p3 = np.c_[p2, np.zeros(len(p2))] @ rot[0].T + tr[0]
     return list(asm.add_vertices(p2, p3))
 
@@ -408,7 +409,7 @@ def _add_ruled_faces(asm: _Assembly, geo: AddedGeometry, ids, z_ids, arc: _Outli
     """One ruled quad per pair of neighbouring outer rulings (a triangle for the fan at a
     knot), with the paper corners between their ends."""
     o = geo.outer
-    side = "L" if geo.crease.side == "left" else "R"
+    side = side_letter(geo.crease.side)
     y_ids = ids[o.vertex]
     wz = arc.ruling_ends
     m = len(o.length)
@@ -431,7 +432,7 @@ def _add_end_faces(asm: _Assembly, geo: AddedGeometry, ids, z_ids, arc: _Outline
     straight extension or a flat end, ruled where the crease is cut at the outline."""
     o = geo.outer
     n = len(geo.t)
-    side = "L" if geo.crease.side == "left" else "R"
+    side = side_letter(geo.crease.side)
     wz = arc.ruling_ends
     ext_start, ext_end = geo.extension_vertices
     first_v, last_v = int(o.vertex[0]), int(o.vertex[-1])

@@ -1,29 +1,29 @@
-"""The costs of an added crease (8.1.3): Cost_A (7.1), Cost_tau (7.2), Cost_beta (7.3) and the crossing pairs."""
+"""The costs of an added crease (8.1.3): Cost_A Eq. (7.1), Cost_tau Eq. (7.2), Cost_beta Eq. (7.3) and the crossing pairs."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..developability import crossing_areas
 from ..rulings import segment_crossings
-from ._vectors import _cross2
 from .design import Surface
 from .geometry import AddedGeometry
 
 
 def cost_area(geo: AddedGeometry) -> float:
-    """Cost_A (7.1): total area, mm^2, of the triangles ``I Y_i Y_i+1`` between neighbouring
+    """Cost_A Eq. (7.1): total area, mm^2, of the triangles ``I Y_i Y_i+1`` between neighbouring
     outer rulings that cross at ``I`` (``Y`` their ends)."""
     return _surface_cost_a(geo.outer)
 
 
 def cost_tau(geo: AddedGeometry) -> float:
-    """Cost_tau (7.2): mean |tau - tau^Rj| over the added crease's rulings, 1/mm (torsion
+    """Cost_tau Eq. (7.2): mean |tau - tau^Rj| over the added crease's rulings, 1/mm (torsion
     of the crease it lies on, at the same rulings, against the added crease's)."""
     return float(np.mean(np.abs(geo.tau_inner - geo.tau)))
 
 
 def cost_beta(geo: AddedGeometry) -> float:
-    """Cost_beta (7.3): mean |beta_L - beta_R| of the added crease, radians."""
+    """Cost_beta Eq. (7.3): mean |beta_L - beta_R| of the added crease, radians."""
     return float(np.mean(np.abs(geo.beta_in - geo.beta_out)))
 
 
@@ -41,21 +41,12 @@ def crossing_pairs(surface: Surface) -> np.ndarray:
     return pairs
 
 
-#: cost names of specs and of :func:`optimize`: Cost_A (7.1), Cost_tau (7.2), Cost_beta
-#: (7.3), and the number of crossing pairs
+#: cost names of specs and of :func:`optimize`: Cost_A Eq. (7.1), Cost_tau Eq. (7.2), Cost_beta
+#: Eq. (7.3), and the number of crossing pairs
 COSTS = {"crossing": cost_area, "torsion": cost_tau, "beta": cost_beta, "pairs": cost_pairs}
 
 
 def _surface_cost_a(o: Surface) -> float:
-    """Cost_A (7.1) of a surface's rulings: neighbours that cross (not two of one fan)."""
-    o0, o1 = o.origin_2d[:-1], o.origin_2d[1:]
-    y0, y1 = o.end_2d[:-1], o.end_2d[1:]
-    d0, d1 = y0 - o0, y1 - o1
-    den = _cross2(d0, d1)
-    w = o1 - o0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = _cross2(w, d1) / den
-        b = _cross2(w, d0) / den
-    hit = (o.vertex[:-1] != o.vertex[1:]) & (np.abs(den) > 1e-300) & (a > 0) & (a < 1) & (b > 0) & (b < 1)
-    p = o0 + np.where(hit, a, 0.0)[:, None] * d0
-    return float(np.where(hit, 0.5 * np.abs(_cross2(y0 - p, y1 - p)), 0.0).sum())
+    """Cost_A, Eq. (7.1), of a surface's rulings: neighbours that cross (not two of one fan)."""
+    fan = o.vertex[:-1] == o.vertex[1:]
+    return float(crossing_areas(o.origin_2d[:-1], o.end_2d[:-1], o.origin_2d[1:], o.end_2d[1:], ~fan).sum())

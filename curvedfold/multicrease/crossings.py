@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..segments import intersection_params
 from ._vectors import _cross2
 from .bspline import T_END
 
@@ -99,12 +100,6 @@ def _segments_cross(p: np.ndarray, a: np.ndarray, b: np.ndarray, tol: float = 1e
     if len(a) == 0:
         return np.zeros((0, 2), dtype=int)
     p0, p1 = p[:-1, None, :], p[1:, None, :]
-    d1 = p1 - p0
-    d2 = (b - a)[None]
-    den = _cross2(d1, d2)
-    w = a[None] - p0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross2(w, d2) / den
-        u = _cross2(w, d1) / den
+    t, u, den = intersection_params(p0, p1 - p0, a[None], (b - a)[None])
     hit = (np.abs(den) > 1e-15) & (t > tol) & (t < 1 - tol) & (u > tol) & (u < 1 - tol)
     return np.argwhere(hit)

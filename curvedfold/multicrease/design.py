@@ -66,6 +66,11 @@ class Trim:
         object.__setattr__(self, "points", p)
 
 
+def side_letter(side: str) -> str:
+    """The mesh's face label of a side: "L" for "left", "R" for "right"."""
+    return "L" if side == "left" else "R"
+
+
 @dataclass(frozen=True, eq=False)
 class Surface:
     """The rulings of one side of one crease on the sheet, in crease order.
@@ -88,7 +93,7 @@ class Surface:
 
     @property
     def letter(self) -> str:
-        return "L" if self.side == "left" else "R"
+        return side_letter(self.side)
 
     @cached_property
     def end_2d(self) -> np.ndarray:

@@ -91,10 +91,6 @@ class AddedGeometry:
         return t, ratio
 
     @property
-    def outer_side(self) -> str:
-        return "left" if self.inner_side == "right" else "right"
-
-    @property
     def inner_side(self) -> str:
         """The side of the added crease that faces the surface it lies on."""
         return "left" if self.crease.side == "right" else "right"
@@ -211,7 +207,7 @@ def _crease_frame(side: str, d1, d2, d3, c1, c2, in2, in3, limit=None) -> dict:
     small = np.abs(y) <= 1e-9 * np.maximum(np.abs(k2d), 1e-12)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(small, 0.0 if limit is None else limit, 2.0 * tau / np.where(small, 1.0, y))
-    beta_out = np.arctan2(1.0, ratio - cos_bi / sin_bi)       # (2.8) + (2.9)
+    beta_out = np.arctan2(1.0, ratio - cos_bi / sin_bi)       # Eq. (2.8) + Eq. (2.9)
     out = sign                                                # outer: the crease's right / left
     r2 = np.cos(beta_out)[:, None] * T2d + out * np.sin(beta_out)[:, None] * N2d
     u3 = out * cos_a[:, None] * N + sin_a[:, None] * B        # in the outer surface, normal to T

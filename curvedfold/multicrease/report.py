@@ -10,7 +10,7 @@ import numpy as np
 from ..collision import self_intersections
 from ..developability import DevelopabilityReport, angle_sum_errors, face_flatness, face_isometry
 from .costs import crossing_pairs, cost_beta, cost_tau, _surface_cost_a
-from .design import _primary_surfaces
+from .design import _primary_surfaces, side_letter
 
 if TYPE_CHECKING:
     from .sheet import Sheet
@@ -92,7 +92,7 @@ def _flatness_figures(flat, inside, outside) -> dict:
 
 
 def _crossing_figures(primary, geos) -> tuple[dict, dict]:
-    """Crossing pairs and Cost_A (7.1) of every surface of the sheet, its rulings ending
+    """Crossing pairs and Cost_A Eq. (7.1) of every surface of the sheet, its rulings ending
     at the next crease on it: ``({(crease, side): pairs}, {(crease, side): mm^2})``."""
     surfaces = _primary_surfaces(primary)
     for g in geos:
@@ -140,7 +140,7 @@ def _added_entry(g, opt, mesh, paths, ang_all, flat, crossings, areas) -> dict:
     on_path = np.zeros(len(mesh.vertices_2d), dtype=bool)
     on_path[pj] = True
     touches = np.add.reduceat(on_path[mesh.face_indices], mesh.face_offsets[:-1]) >= 2
-    inner_letter = "L" if g.crease.side == "left" else "R"
+    inner_letter = side_letter(g.crease.side)
     inside = between & touches & (mesh.face_crease == g.crease.on) & (mesh.face_side == inner_letter)
     outside = between & (mesh.face_crease == g.index)
     key = (g.index, g.crease.side)

@@ -86,6 +86,10 @@ from .gap import gap_between, resample
 from .state import State
 from .design import _BOUNDARY_VERTICES, COLLISION_DEPTH_MM, RotationalDesign, _rotz
 from .search import (
+    FOLD_SCALES,
+    GAP_MARGIN,
+    KEEP_FACTORS,
+    SLANT_LADDER,
     _keyframe,
     check_state,
     folded_state,

@@ -14,11 +14,10 @@ from scipy.optimize import least_squares
 from ..collision import self_intersections
 from ..crease import Crease
 from ..errors import GeometryError
-from ..geometry import rodrigues, rotation_from_vector
+from ..geometry import rigid_fit, rodrigues, rotation_from_vector
 from ..mesh import Mesh
 from ..model import FoldModel
 from ..paper import Paper
-from ..strips import rigid_fit_batch
 from .gap import gap_between, resample
 from .state import State
 
@@ -29,8 +28,8 @@ _BOUNDARY_VERTICES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _rotz(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    """The turn by ``a`` (radians) about the vertical axis, (3, 3)."""
+    return rotation_from_vector((0.0, 0.0, a))
 
 
 #: how deep (mm) faces of the whole model must pass through each other to count as a
@@ -270,7 +269,7 @@ class RotationalDesign:
         ell = np.array([math.cos(el) * math.cos(math.pi / self.n), math.cos(el) * math.sin(math.pi / self.n), math.sin(el)])
         src = np.array([[0, 0, 0], dr, dl, np.cross(dr, dl)])
         dst = np.array([[0, 0, 0], er, ell, np.cross(er, ell) * np.linalg.norm(np.cross(dr, dl)) / max(np.linalg.norm(np.cross(er, ell)), 1e-12)])
-        rot, _ = rigid_fit_batch(src[None], dst[None])
+        rot, _ = rigid_fit(src[None], dst[None])
         rot = rot[0]
         # drop the turn about the vertical axis (the symmetry takes it up): rot = Rz(phi) @ h
         # with h a rotation about a horizontal axis, h @ u = e_z for u = rot.T @ e_z

@@ -13,6 +13,18 @@ from .design import RotationalDesign
 from .state import State
 
 
+#: the fraction of the gap bound a computed frame's mean gap must stay under (frames are
+#: kept clear of the bound rather than just under it): :func:`folded_state`'s default
+#: target and :func:`optimise_keyframes`' default margin
+GAP_MARGIN = 0.6
+#: the fold scales :func:`folded_state` tries, from the meridian's alpha down
+FOLD_SCALES = np.arange(1.0, 0.24, -0.05)
+#: the ruling slants cot(beta) = tau / (k2d tan alpha) :func:`folded_state` tries at each scale
+SLANT_LADDER = (0.0, 1.0, -1.0, 2.0, -2.0, 2.5, 3.0, -3.0, 4.0)
+#: the factors of the ruling-keeping torsion a keyframe is started from (:func:`_keyframe`)
+KEEP_FACTORS = (1.0, 0.85, 1.2, 0.7, 1.4)
+
+
 def check_state(design: RotationalDesign, state: State, *, samples: int | None = None, model=None):
     """``(mean gap, largest gap, inadmissible)`` of a state: the gap (mm, 9.2.2) with the
     state's own pose, and how many things make it no folded sheet: the segment's ruling
@@ -35,7 +47,7 @@ def check_state(design: RotationalDesign, state: State, *, samples: int | None =
 
 def keep_rulings(reference: State, alpha: np.ndarray) -> np.ndarray:
     """Torsion control values that keep the rulings' angles of ``reference`` at the fold
-    angles ``alpha``: by (2.8), (2.9) with k sin(alpha) = k2d tan(alpha) (case B),
+    angles ``alpha``: by Eqs. (2.8), (2.9) with k sin(alpha) = k2d tan(alpha) (case B),
     cot(beta) stays as it is when tau scales with tan(alpha)."""
     ref = np.tan(np.clip(reference.alpha, 1e-9, None))
     return reference.tau * np.tan(alpha) / ref
@@ -105,13 +117,13 @@ def folded_state(design: RotationalDesign, *, target: float | None = None,
     folded state that can meet the bound (the meridian's alpha folds the boundary creases through
     each other; a curved boundary crease can only close where it is folded little, see
     the module docstring). :func:`optimise_state` refines the result."""
-    target = 0.6 * design.gap_bound if target is None else target
+    target = GAP_MARGIN * design.gap_bound if target is None else target
     guess = design.meridian_guess(samples=samples)
     k2d = np.abs(design.control_k2d)
-    for scale in np.arange(1.0, 0.24, -0.05):
+    for scale in FOLD_SCALES:
         alpha = scale * guess.alpha
         best = None
-        for cot in (0.0, 1.0, -1.0, 2.0, -2.0, 2.5, 3.0, -3.0, 4.0):
+        for cot in SLANT_LADDER:
             tau = cot * k2d * np.tan(alpha)
             trial = State(alpha, tau, guess.pose)
             try:
@@ -150,7 +162,7 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
     before = max(k for k in keys if k < frame)
     interp = states[frame]
     kept = keep_rulings(keys[before], interp.alpha)
-    starts = [interp] + [State(interp.alpha, f * kept, interp.pose) for f in (1.0, 0.85, 1.2, 0.7, 1.4)]
+    starts = [interp] + [State(interp.alpha, f * kept, interp.pose) for f in KEEP_FACTORS]
     best = None
     for st in starts:
         try:
@@ -171,7 +183,7 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
 
 
 def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
-                       margin: float = 0.6, collisions: bool = True, samples: int | None = None,
+                       margin: float = GAP_MARGIN, collisions: bool = True, samples: int | None = None,
                        progress=None, max_keyframes: int | None = None):
     """The folded state (keyframe 0, from :func:`folded_state` unless the design has one)
     and further keyframes until every frame's mean gap is under ``margin`` times ``bound``
