@@ -21,7 +21,8 @@ the sheet or stray points cannot pull, plus the prior of the design's shape alon
 crease. The start pose is the best of a few rigid ICP runs (identity and the principal
 axes of the points against the model's, each sign). The result reports the distance of
 every used point to the fitted surface (RMS, largest), each control value's change, the
-pose, and the fitted model's developability.
+pose, and the fitted model's developability. A solution whose rulings cross (which the design's
+did not) is pulled back towards the start until they do not (:func:`_admissible`).
 """
 
 from __future__ import annotations
@@ -313,9 +314,35 @@ def fit_target(model, points: np.ndarray, *, triangles: np.ndarray | None = None
 
     start_rms = float(np.sqrt(np.mean(point_mesh_distance((pts - t0) @ R0, tri0)[0] ** 2)))
     sol = solve(residuals, p0, scale, max_evaluations=max_evaluations, f_scale=2.0)
-    values = sol.x[:n]
-    R, t = pose_matrix(sol.x[n:])
+    x, report = _admissible(prob, sol.x, p0, n)
+    values = x[:n]
+    R, t = pose_matrix(x[n:])
     tri = prob.triangles(values)
     d = point_mesh_distance((pts - t) @ R, tri)[0]
     return TargetFit(prob.result(values), R, t, float(np.sqrt(np.mean(d ** 2))), float(d.max()), start_rms,
-                     len(pts), count[0], list(prob.names), x0, values, prob.report(values))
+                     len(pts), count[0], list(prob.names), x0, values, report)
+
+
+def _admissible(prob, x, p0, n, *, steps: int = 12):
+    """The solution, or, when its rulings cross and the start's do not, the solution pulled back
+    along the way from the start (halving) until they do not: a fit never hands back crossing
+    rulings that the design did not have. Returns the values and the fitted model's report."""
+    def crossings(values):
+        try:
+            rep = prob.report(values)
+        except (GeometryError, ValueError):
+            return None, 1 << 30
+        return rep, int(rep.crossings)
+
+    rep, crossed = crossings(x[:n])
+    if crossed == 0:
+        return x, rep
+    rep0, crossed0 = crossings(p0[:n])
+    if crossed0 > 0:
+        return x, rep
+    for _ in range(steps):
+        x = 0.5 * (x + p0)
+        rep, crossed = crossings(x[:n])
+        if crossed == 0:
+            return x, rep
+    return p0, rep0

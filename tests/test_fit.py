@@ -95,7 +95,8 @@ def test_fit_to_an_analytic_cylinder_gets_nearer():
     pts = _cylinder()
     fit = fit_target(model, pts, max_points=1200)
     # a creased sheet cannot be a cylinder: the fit unfolds it towards one (alpha falls) and gets
-    # nearer, no more (measured: RMS 8.3 -> 7.0 mm on the CLI's cylinder of docs/fit.md)
+    # nearer, no more (measured: RMS 8.3 -> 6.7 mm on the CLI's cylinder of docs/fit.md)
+    assert fit.report.crossings == 0
     assert fit.rms_mm < 0.95 * fit.start_rms_mm
     assert np.isfinite(fit.max_mm)
 
