@@ -50,22 +50,21 @@ class Tolerance:
     crossings: int = 0            #: ruling crossings allowed
 
 
-def _dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Dot products over the last axis (2 or 3 components; faster than a reduction over it)."""
-    out = u[..., 0] * w[..., 0] + u[..., 1] * w[..., 1]
-    return out + u[..., 2] * w[..., 2] if u.shape[-1] == 3 else out
-
-
-def _corner_angles(g: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
-    """Corner angles in [0, pi] at points ``g (M, d)`` (d = 2 or 3) between the edges to
-    ``prev`` and ``nxt``."""
-    u, w = prev - g, nxt - g
-    if g.shape[-1] == 2:
-        c = np.abs(u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0])
+def _corner_angles(g: np.ndarray, at: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """Corner angles in [0, pi] at points ``g[:, at]`` of coordinates ``g (d, M)`` (d = 2 or 3)
+    between the edges to ``g[:, prev]`` and ``g[:, nxt]``."""
+    p = g[:, at]
+    u, w = g[:, prev] - p, g[:, nxt] - p
+    if len(g) == 2:
+        c = np.abs(u[0] * w[1] - u[1] * w[0])
+        dot = u[0] * w[0] + u[1] * w[1]
     else:
-        c = cross(u, w)
-        c = np.sqrt(_dot(c, c))
-    return np.arctan2(c, _dot(u, w))
+        cx = u[1] * w[2] - u[2] * w[1]
+        cy = u[2] * w[0] - u[0] * w[2]
+        cz = u[0] * w[1] - u[1] * w[0]
+        c = np.sqrt(cx * cx + cy * cy + cz * cz)
+        dot = u[0] * w[0] + u[1] * w[1] + u[2] * w[2]
+    return np.arctan2(c, dot)
 
 
 def face_figures(v2: np.ndarray, v3: np.ndarray, groups, plane: np.ndarray, at: np.ndarray
@@ -88,28 +87,37 @@ def face_figures(v2: np.ndarray, v3: np.ndarray, groups, plane: np.ndarray, at: 
         0 where ``at`` is False
     flatness (F,) : largest distance of a face's vertices from its plane (6.20), mm
     isometry (F,) : largest ``| |p - q|_3D - |p - q|_2D |`` over every vertex pair of a face, mm
+
+    Coordinates are gathered component by component, ``(d, F_s, s)``, so that every step
+    runs over contiguous rows.
     """
     n_f, n_v = len(plane), len(v3)
+    c2, c3 = np.ascontiguousarray(v2.T), np.ascontiguousarray(v3.T)
     flatness, isometry = np.zeros(n_f), np.zeros(n_f)
     where, angle = [], []
-    p0 = v3[plane[:, 0]]
-    normal = cross(v3[plane[:, 1]] - p0, v3[plane[:, 2]] - p0)
-    norm = np.sqrt(_dot(normal, normal))
-    normal = normal / np.where(norm > 0, norm, 1.0)[:, None]
+    p0 = c3[:, plane[:, 0]]
+    normal = cross((c3[:, plane[:, 1]] - p0).T, (c3[:, plane[:, 2]] - p0).T).T
+    norm = np.sqrt(normal[0] ** 2 + normal[1] ** 2 + normal[2] ** 2)
+    normal = normal / np.where(norm > 0, norm, 1.0)
     for fs, ring in groups:
         s = ring.shape[1]
-        g2, g3 = v2[ring], v3[ring]
-        wanted = at[ring]
-        k = np.flatnonzero(wanted.ravel())
+        g2, g3 = c2[:, ring], c3[:, ring]                            # (d, F_s, s)
+        rel = g3 - p0[:, fs, None]
+        n_s = normal[:, fs, None]
+        flatness[fs] = np.abs(rel[0] * n_s[0] + rel[1] * n_s[1] + rel[2] * n_s[2]).max(-1)
+        worst = np.zeros(len(fs))
+        for i, j in zip(*np.triu_indices(s, 1)):       # every vertex pair: edges and diagonals
+            e3, e2 = g3[:, :, i] - g3[:, :, j], g2[:, :, i] - g2[:, :, j]
+            d3 = np.sqrt(e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2])
+            np.maximum(worst, np.abs(d3 - np.sqrt(e2[0] * e2[0] + e2[1] * e2[1])), out=worst)
+        isometry[fs] = worst
+        wanted = at[ring].ravel()
+        k = np.flatnonzero(wanted)
         f, c = np.divmod(k, s)
         prev, nxt = f * s + (c - 1) % s, f * s + (c + 1) % s
         where.append(ring.ravel()[k])
-        angle.append(_corner_angles(g2.reshape(-1, 2)[k], g2.reshape(-1, 2)[prev], g2.reshape(-1, 2)[nxt])
-                     - _corner_angles(g3.reshape(-1, 3)[k], g3.reshape(-1, 3)[prev], g3.reshape(-1, 3)[nxt]))
-        flatness[fs] = np.abs(_dot(g3 - p0[fs, None], normal[fs, None])).max(-1)
-        i, j = np.triu_indices(s, 1)
-        e3, e2 = g3[:, i] - g3[:, j], g2[:, i] - g2[:, j]
-        isometry[fs] = np.abs(np.sqrt(_dot(e3, e3)) - np.sqrt(_dot(e2, e2))).max(-1)
+        angle.append(_corner_angles(g2.reshape(2, -1), k, prev, nxt)
+                     - _corner_angles(g3.reshape(3, -1), k, prev, nxt))
     excess = (np.bincount(np.concatenate(where), weights=np.concatenate(angle), minlength=n_v)
               if where else np.zeros(n_v))
     return excess, flatness, isometry
