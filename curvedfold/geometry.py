@@ -64,23 +64,33 @@ def gauss_nodes(samples: int) -> np.ndarray:
     return ((i + _STEP_GAUSS[None, :]) / (samples - 1)).ravel()
 
 
+def _basis_weights(n_ctrl: int, u: np.ndarray, nu: int, *, chunk: int = 64) -> np.ndarray:
+    """``W (C, M)``: row j is the spline through the unit vector e_j at ``u`` (its ``nu``-th
+    derivative, or antiderivative from 0 for ``nu < 0``). The unit vectors go to scipy
+    ``chunk`` at a time, so memory is C x (M + chunk), never a (C, C) identity."""
+    x = np.linspace(0.0, 1.0, n_ctrl)
+    out = np.empty((n_ctrl, len(u)))
+    for start in range(0, n_ctrl, chunk):
+        stop = min(start + chunk, n_ctrl)
+        y = np.zeros((n_ctrl, stop - start))
+        y[np.arange(start, stop), np.arange(stop - start)] = 1.0
+        spline = CubicSpline(x, y, axis=0)
+        w = spline(u, nu) if nu >= 0 else spline.antiderivative(-nu)(u)  # (M, chunk)
+        out[start:stop] = w.T
+    return out
+
+
 @lru_cache(maxsize=256)
 def _weights(n_ctrl: int, kind: str, samples: int, nu: int) -> np.ndarray:
     u = sample_nodes(samples) if kind == "samples" else gauss_nodes(samples)
-    spline = CubicSpline(np.linspace(0.0, 1.0, n_ctrl), np.eye(n_ctrl), axis=0)
-    if nu >= 0:
-        w = spline(u, nu)
-    else:  # antiderivative from u = 0
-        w = spline.antiderivative(-nu)(u)
-    w = np.ascontiguousarray(w.T)  # (C, M): values = ctrl @ w
+    w = _basis_weights(n_ctrl, u, nu)  # (C, M): values = ctrl @ w
     w.setflags(write=False)
     return w
 
 
 def spline_weights_at(n_ctrl: int, u: np.ndarray, nu: int = 0) -> np.ndarray:
     """Like :func:`spline_weights` at arbitrary normalised positions ``u (M,)`` (not cached)."""
-    spline = CubicSpline(np.linspace(0.0, 1.0, n_ctrl), np.eye(n_ctrl), axis=0)
-    return np.ascontiguousarray(spline(np.asarray(u, dtype=float), nu).T)
+    return _basis_weights(n_ctrl, np.asarray(u, dtype=float), nu)
 
 
 def spline_weights(n_ctrl: int, samples: int, *, at: str = "samples", nu: int = 0) -> np.ndarray:

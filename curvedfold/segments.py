@@ -18,7 +18,7 @@ import numpy as np
 
 from .broadphase import box_pairs
 
-__all__ = ["cross2", "intersection_params", "segment_crossings"]
+__all__ = ["cross2", "intersection_params", "segment_crossings", "crossings_between"]
 
 
 def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -53,9 +53,36 @@ def segment_crossings(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-9) -> np.
     found = []
     for pairs in box_pairs(np.minimum(a, b), np.maximum(a, b)):
         i, j = pairs[:, 0], pairs[:, 1]
-        t, u, den = intersection_params(a[i], b[i] - a[i], a[j], b[j] - a[j])
-        hit = (np.abs(den) > 1e-15) & (t > tol) & (t < 1 - tol) & (u > tol) & (u < 1 - tol)
-        found.append(pairs[hit])
+        found.append(pairs[_crossing(a[i], b[i], a[j], b[j], tol)])
+    if not found:
+        return np.zeros((0, 2), dtype=np.int64)
+    out = np.concatenate(found)
+    return out[np.lexsort((out[:, 1], out[:, 0]))]
+
+
+def _crossing(a0, b0, a1, b1, tol):
+    t, u, den = intersection_params(a0, b0 - a0, a1, b1 - a1)
+    return (np.abs(den) > 1e-15) & (t > tol) & (t < 1 - tol) & (u > tol) & (u < 1 - tol)
+
+
+def crossings_between(a0: np.ndarray, b0: np.ndarray, a1: np.ndarray, b1: np.ndarray, *,
+                      tol: float = 1e-9) -> np.ndarray:
+    """Pairs ``(i, j)`` of a segment ``a0_i b0_i`` of one set (M, 2) and ``a1_j b1_j`` of
+    another (K, 2) that cross at interior points of both, (P, 2), rows sorted.
+
+    Through the same chunked broad phase as :func:`segment_crossings`, on the boxes of
+    both sets at once (pairs within one set are dropped before the kernel).
+    """
+    a0, b0, a1, b1 = (np.asarray(x, dtype=float).reshape(-1, 2) for x in (a0, b0, a1, b1))
+    m = len(a0)
+    if m == 0 or len(a1) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    a, b = np.concatenate([a0, a1]), np.concatenate([b0, b1])
+    found = []
+    for pairs in box_pairs(np.minimum(a, b), np.maximum(a, b)):
+        pairs = pairs[(pairs[:, 0] < m) & (pairs[:, 1] >= m)]  # i < j: the first set's is i
+        i, j = pairs[:, 0], pairs[:, 1]
+        found.append(np.stack([i, j - m], axis=1)[_crossing(a[i], b[i], a[j], b[j], tol)])
     if not found:
         return np.zeros((0, 2), dtype=np.int64)
     out = np.concatenate(found)

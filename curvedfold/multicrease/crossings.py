@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..segments import intersection_params
+from ..segments import crossings_between
 from ._vectors import _cross2
 from .bspline import T_END
 
@@ -96,10 +96,5 @@ def outline_param(paper, points) -> np.ndarray:
 
 def _segments_cross(p: np.ndarray, a: np.ndarray, b: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     """For a polyline p (n, 2) and segments a-b (m, 2): index pairs (segment of p, segment)
-    that cross at interior points of both."""
-    if len(a) == 0:
-        return np.zeros((0, 2), dtype=int)
-    p0, p1 = p[:-1, None, :], p[1:, None, :]
-    t, u, den = intersection_params(p0, p1 - p0, a[None], (b - a)[None])
-    hit = (np.abs(den) > 1e-15) & (t > tol) & (t < 1 - tol) & (u > tol) & (u < 1 - tol)
-    return np.argwhere(hit)
+    that cross at interior points of both (:func:`curvedfold.segments.crossings_between`)."""
+    return crossings_between(p[:-1], p[1:], a, b, tol=tol)
