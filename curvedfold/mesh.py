@@ -40,6 +40,10 @@ class Mesh:
     edge_crease (E,) : int, -1 for outline edges
     edge_fold_angle (E,) : float, degrees; 2 alpha, negative for mountains
     vertex_interior (V,) : bool, not on the outline
+    shared : dict or None
+        Vertices shared by pieces that do not meet in the folded state (the welded boundary
+        creases of a rotational design, :func:`curvedfold.hygiene.weld`): vertex -> (k, 3)
+        positions on the k pieces; ``vertices_3d`` holds their mean.
     """
 
     vertices_2d: np.ndarray
@@ -57,6 +61,7 @@ class Mesh:
     edge_crease: np.ndarray
     edge_fold_angle: np.ndarray
     vertex_interior: np.ndarray
+    shared: dict | None = None
 
     def __post_init__(self) -> None:
         for f in self.__dataclass_fields__:
