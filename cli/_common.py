@@ -172,3 +172,11 @@ def motion_collisions(motion, label: str = "collisions") -> None:
     with progress(range(motion.n_frames), label) as frames:
         for f in frames:
             motion.collisions_of(f)
+
+
+def min_edge_option(f):
+    """``--min-edge MM``: the shortest edge of the SVG and FOLD crease patterns (mesh hygiene)."""
+    return click.option("--min-edge", "min_edge", type=click.FloatRange(min=0.0), default=0.5,
+                        show_default=True,
+                        help="Shortest edge of the SVG/FOLD crease patterns, mm: shorter edges are"
+                             " merged (docs/origami-simulator.md).")(f)

@@ -7,14 +7,14 @@ from pathlib import Path
 import click
 
 from ._common import (check_targets, format_list, library_errors, load_spec_file, model_of, make_folder,
-                      method_option, outputs, overwrite_option, progress, say, specs_argument)
+                      method_option, min_edge_option, outputs, overwrite_option, progress, say, specs_argument)
 
 #: --format name -> file suffix
 OUTPUTS = {"obj": ".obj", "glb": ".glb", "svg": ".svg", "fold": ".fold", "json": ".report.json"}
 
 
 def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, method=None,
-              style: str = "import") -> tuple[object, list[Path]]:
+              style: str = "import", min_edge=None) -> tuple[object, list[Path]]:
     """Build one spec and write its outputs; every output is made before any is written."""
     from curvedfold.exchange import format_for, to_bytes, write_atomic
     from curvedfold.exchange.svg import print_pattern
@@ -31,14 +31,15 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
     with library_errors():
         report = model.report(collisions=True)
         blobs = [print_pattern(model) if style == "print" and format_for(t) == "svg" else
-                 to_bytes(model, format_for(t)) for t in targets]
+                 to_bytes(model, format_for(t), min_edge_mm=min_edge) for t in targets]
         motion = spec.fold_motion() if spec.motion is not None else None
     make_folder(out_dir)
     with library_errors():
         for t, blob in zip(targets, blobs):
             write_atomic(t, blob)
     if motion is not None:
-        written, bad = write_motion(motion, out_dir, motion_formats, overwrite)
+        written, bad = write_motion(motion, out_dir, motion_formats, overwrite,
+                                     min_edge=min_edge)
         targets += written
         if bad:
             say(f"{path}: motion: {len(bad)} of {motion.n_frames} frames fail and are left out of the"
@@ -57,8 +58,9 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
 @click.option("--style", type=click.Choice(["import", "print"]), default="import", show_default=True,
               help="NAME.svg: import (Origami Simulator's colours, opacity = fold angle / 180) or"
                    " print (for people: wide opaque creases, thin light rulings, legend, scale bar).")
+@min_edge_option
 @click.option("-q", "--quiet", is_flag=True, help="Do not print the report tables.")
-def command(specs, out_dir, formats, overwrite, method, style, quiet):
+def command(specs, out_dir, formats, overwrite, method, style, min_edge, quiet):
     """Build each SPEC (TOML or JSON) and write its outputs into OUT.
 
     Prints each model's developability table. A spec with a [motion] table
@@ -70,7 +72,7 @@ def command(specs, out_dir, formats, overwrite, method, style, quiet):
     with progress(specs, "building") as bar:
         for path in bar:
             try:
-                report, targets = build_one(path, out_dir, formats, overwrite, method, style)
+                report, targets = build_one(path, out_dir, formats, overwrite, method, style, min_edge)
             except click.ClickException as err:
                 say(f"error: {err.format_message()}")
                 status = max(status, err.exit_code)

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ._common import (check_targets, format_list, frames_option, library_errors, load_spec_file, model_of,
-                      make_folder, method_option, motion_collisions, outputs, overwrite_option, say,
+                      make_folder, method_option, min_edge_option, motion_collisions, outputs, overwrite_option, say,
                       spec_argument, to_option)
 
 #: --format name -> file suffix
@@ -42,7 +42,7 @@ def _left_out_note(blob: bytes, key: str, bad) -> bytes:
     return (json.dumps(data, indent=1, allow_nan=False) + "\n").encode()
 
 
-def write_motion(motion, out_dir: Path, formats, overwrite: bool):
+def write_motion(motion, out_dir: Path, formats, overwrite: bool, min_edge=None):
     """Judge every frame (tolerances, crossings, collisions: curvedfold.verdict.frame_failures),
     make every output in memory, then write them all. A failing frame is never written as a
     mesh: the GLB, FOLD and SVG outputs hold the passing frames only (the FOLD file and the
@@ -63,7 +63,7 @@ def write_motion(motion, out_dir: Path, formats, overwrite: bool):
         for f, t in zip(formats, targets):
             if f in MESH_FORMATS and shown is None:
                 continue  # every frame fails: no mesh file at all
-            blob = to_bytes(shown if f in MESH_FORMATS else motion, format_for(t))
+            blob = to_bytes(shown if f in MESH_FORMATS else motion, format_for(t), min_edge_mm=min_edge)
             if bad and f in ("fold", "json"):
                 blob = _left_out_note(blob, "curvedfold:frames_left_out", bad)
             blobs[t] = blob
@@ -99,7 +99,8 @@ def summary_line(motion) -> str:
               callback=format_list(OUTPUTS), help="Outputs to write, comma-separated.")
 @overwrite_option
 @method_option
-def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method):
+@min_edge_option
+def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method, min_edge):
     """Compute the motion of SPEC from its design to flat (or further folded) and
     write DIR/NAME.motion.{glb,fold,svg,json,csv}: an animated glTF, every frame in
     FOLD, a filmstrip of the crease pattern with the rulings of each frame, and the
@@ -112,7 +113,7 @@ def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method
     with library_errors():
         motion = parsed.fold_motion(frames=frames, to=to,
                                     alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))
-    targets, bad = write_motion(motion, out_dir, formats, overwrite)
+    targets, bad = write_motion(motion, out_dir, formats, overwrite, min_edge=min_edge)
     click.echo(summary_line(motion))
     say("wrote " + ", ".join(str(t) for t in targets))
     if bad:

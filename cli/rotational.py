@@ -12,6 +12,7 @@ from ._common import (
     check_targets,
     library_errors,
     make_folder,
+    min_edge_option,
     outputs,
     overwrite_option,
     say,
@@ -49,7 +50,8 @@ def keyframes_toml(design) -> str:
 @click.option("--collisions", is_flag=True,
               help="Also count faces of the whole model passing through each other (slow).")
 @overwrite_option
-def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwrite):
+@min_edge_option
+def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwrite, min_edge):
     """Build the rotational design SPEC: unless it has them (or --no-optimise), compute the
     folded state and add keyframes until every frame's mean gap between segments is under
     the bound; write DIR/NAME.svg and .fold (the whole crease pattern and the folded
@@ -111,11 +113,11 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
                                                                if target_radius else "least-squares sphere"))
         gap_svg = side_by_side([gap_svg, sphere_svg])
         blobs = {
-            ".svg": to_bytes(motion.model, format_for("x.svg")),
-            ".fold": to_bytes(motion.model, format_for("x.fold")),
+            ".svg": to_bytes(motion.model, format_for("x.svg"), min_edge_mm=min_edge),
+            ".fold": to_bytes(motion.model, format_for("x.fold"), min_edge_mm=min_edge),
             ".glb": to_bytes(motion.model, format_for("x.glb")),
             ".motion.glb": to_bytes(motion, format_for("x.glb")),
-            ".motion.fold": to_bytes(motion, format_for("x.fold")),
+            ".motion.fold": to_bytes(motion, format_for("x.fold"), min_edge_mm=min_edge),
             ".gap.json": (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode(),
             ".gap.svg": gap_svg,
             ".keyframes.toml": keyframes_toml(design).encode(),

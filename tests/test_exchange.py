@@ -94,8 +94,10 @@ def test_glb_reads_back_in_trimesh_and_validates(one_crease, tmp_path):
 
 
 def test_svg_colours_opacity_and_scale(one_crease, tmp_path):
+    from curvedfold.hygiene import clean
+
     path = export(one_crease, tmp_path / "m.svg")
-    mesh = one_crease.mesh()
+    mesh = clean(one_crease.mesh())
     root = ET.parse(path).getroot()
     ns = {"s": "http://www.w3.org/2000/svg"}
     assert root.get("width") == "200mm" and root.get("height") == "200mm"
@@ -124,7 +126,10 @@ def test_fold_lengths_orientation_signs_and_isometry(one_crease, tmp_path):
     path = export(one_crease, tmp_path / "m.fold")
     doc = json.loads(path.read_text())
     worst = check_fold(doc, isometry_mm=1e-3)
-    assert worst == pytest.approx(one_crease.report().isometry_max, rel=1e-6, abs=1e-9)
+    # mesh hygiene (short edges merged, faces triangulated) moves vertices by less than 0.5 mm
+    # where the surface barely bends: the file stays isometric to within twice the model's figure
+    assert worst <= 2 * one_crease.report().isometry_max
+    assert all(len(f) == 3 for f in doc["faces_vertices"])
     assert "F" in doc["edges_assignment"] and "U" not in doc["edges_assignment"]
 
 

@@ -29,8 +29,11 @@ def format_for(path: str | Path) -> str:
     return FORMATS[suffix]
 
 
-def to_bytes(obj, fmt: str) -> bytes:
-    """Serialise ``obj`` (a FoldModel) in format ``fmt`` (a value of :data:`FORMATS`)."""
+def to_bytes(obj, fmt: str, *, min_edge_mm: float | None = None) -> bytes:
+    """Serialise ``obj`` (a FoldModel) in format ``fmt`` (a value of :data:`FORMATS`).
+
+    ``min_edge_mm``: the shortest edge of a crease pattern (SVG, FOLD; mesh hygiene,
+    :data:`curvedfold.hygiene.MIN_EDGE_MM` by default); other formats ignore it."""
     from importlib import import_module
 
     if fmt == "report_text":
@@ -43,6 +46,8 @@ def to_bytes(obj, fmt: str) -> bytes:
             raise ExportError("a .csv file holds one row per frame of a fold motion; for a model"
                               " write .json or .txt")
         return csv_bytes(obj)
+    if fmt in ("svg", "fold"):
+        return import_module(f"{__name__}.{fmt}").to_bytes(obj, min_edge_mm=min_edge_mm)
     return import_module(f"{__name__}.{fmt}").to_bytes(obj)
 
 
@@ -133,8 +138,9 @@ def _umask() -> int:
     return mask
 
 
-def export(obj, path: str | Path) -> Path:
-    """Write ``obj`` to ``path`` in the format its extension names; returns the path."""
-    data = to_bytes(obj, format_for(path))
+def export(obj, path: str | Path, *, min_edge_mm: float | None = None) -> Path:
+    """Write ``obj`` to ``path`` in the format its extension names; returns the path.
+    ``min_edge_mm``: see :func:`to_bytes`."""
+    data = to_bytes(obj, format_for(path), min_edge_mm=min_edge_mm)
     write_atomic(path, data)
     return Path(path)

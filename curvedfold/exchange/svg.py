@@ -33,8 +33,16 @@ def _lines(mesh, transform, width, colours=COLOURS, opacity=True) -> str:
     more than the whole model."""
     p = np.round(transform(mesh.vertices_2d), 4)
     out = []
-    for key, label in (("F", "rulings"), ("B", "outline"), ("M", "mountain"), ("V", "valley")):
-        sel = np.flatnonzero(mesh.edge_assignment == key)
+    # a slit (two B edges of kind "slit" on the same line) is drawn once, as a cut
+    assignment = np.where(mesh.edge_kind == "slit", "C", mesh.edge_assignment)
+    for key, label in (("F", "rulings"), ("B", "outline"), ("M", "mountain"), ("V", "valley"), ("C", "cut")):
+        sel = np.flatnonzero(assignment == key)
+        if key == "C":
+            ends = np.round(mesh.vertices_2d[mesh.edges[sel]], 6)
+            ends = np.where((ends[:, 0, 0] > ends[:, 1, 0])[:, None, None], ends[:, ::-1], ends)
+            sel = sel[np.unique(ends.reshape(-1, 4), axis=0, return_index=True)[1]] if len(sel) else sel
+            if not len(sel):
+                continue
         out.append(f'<g class="{label}" fill="none" stroke="{colours[key]}" stroke-width="{width:g}" '
                    'stroke-linecap="round">')
         for e in sel:
@@ -82,10 +90,16 @@ def filmstrip(motion, *, columns: int = 5, gap_mm: float = 10.0) -> bytes:
                      "crease pattern and rulings per frame", "\n".join(body))
 
 
-def to_bytes(model) -> bytes:
+def to_bytes(model, *, min_edge_mm=None) -> bytes:
+    """The crease pattern (a motion: the filmstrip). The mesh goes through
+    :func:`curvedfold.hygiene.clean` first (``min_edge_mm``, 0.5 mm by default): Origami
+    Simulator reads the file's own vertices, edges (the triangulation's as rulings, F) and
+    faces, with nothing merged or dropped."""
     if is_motion(model):
         return filmstrip(model)
-    mesh = finite_mesh(model)
+    from ..hygiene import MIN_EDGE_MM, clean
+
+    mesh = clean(finite_mesh(model), min_edge_mm=MIN_EDGE_MM if min_edge_mm is None else float(min_edge_mm))
     xmin, ymin, xmax, ymax = model.paper.bounds
     s = UNITS_PER_MM
 

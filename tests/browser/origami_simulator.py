@@ -294,6 +294,7 @@ def _main(argv: list[str]) -> int:
     ap.add_argument("files", nargs="+", type=Path)
     ap.add_argument("--budget", type=int, default=40000)
     ap.add_argument("--percents", default="0.25,0.5,0.75,1.0")
+    ap.add_argument("--damping", type=float, default=None, help="the app's damping setting (default its own, 0.45)")
     ap.add_argument("--json", type=Path, help="write every row (with the history) here")
     args = ap.parse_args(argv)
     reason = missing_tools()
@@ -317,10 +318,10 @@ def _main(argv: list[str]) -> int:
                   f"{fmt(row.get('steps'), '6d')} {fmt(row.get('strain') and 100 * row['strain'], '8.3f')} "
                   f"{fmt(row.get('rms_mm'), '7.2f')} {row.get('wrong_side', '-')}/{row.get('creases_checked', '-')}"
                   f"{'  ' + row['error'] if row.get('error') else ''}", flush=True)
+            if args.json:
+                args.json.write_text(json.dumps(rows, indent=1))
     finally:
         server.close()
-    if args.json:
-        args.json.write_text(json.dumps(rows, indent=1))
     return 0
 
 
