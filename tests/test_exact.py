@@ -65,7 +65,10 @@ def test_bundled_examples(name, tmp_path):
         assert_exact(model.replace(creases=(model.crease.replace(samples=n),)).mesh())
     # FOLD and OBJ of the exact model pass the core's checks at 1e-9 mm
     assert model.report().crossings == 0
-    check_fold(json.loads(to_bytes(model, "fold")), isometry_mm=1e-9)
+    check_fold(json.loads(to_bytes(model, "fold", min_edge_mm=0.0)), isometry_mm=1e-9)
+    # with the default hygiene (edges under 0.5 mm merged) the exact model's file moves a
+    # vertex by less than 0.5 mm where the surface barely bends: isometric to 1e-4 mm
+    check_fold(json.loads(to_bytes(model, "fold")), isometry_mm=1e-4)
     obj = to_bytes(model, "obj").decode().splitlines()
     v = np.array([l.split()[1:] for l in obj if l.startswith("v ")], dtype=float)
     np.testing.assert_allclose(v, model.mesh().vertices_3d, atol=1e-9)

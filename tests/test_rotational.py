@@ -385,8 +385,12 @@ def _validate_files(o, frames):
         assert issues["numErrors"] == 0, issues
     results = fold_library_check([o / "small.fold", o / "small.motion.fold"])
     assert [r["frames"] for r in results] == [2, frames + 2] or [r["frames"] for r in results][1] == frames + 1
-    for r in results:
-        assert r["faces_not_found"] == 0 and r["worst_isometry"] < 1e-2
+    for r, name in zip(results, ("small.fold", "small.motion.fold")):
+        # one sheet: a vertex shared by two segments sits at the midpoint of its positions on
+        # them (curvedfold:shared_vertices), so a face is isometric to within half the gap
+        frames_ = json.loads((o / name).read_text())["file_frames"]
+        gap = max(f.get("curvedfold:shared_vertices", {}).get("largest_gap_mm", 0.0) for f in frames_)
+        assert r["faces_not_found"] == 0 and r["worst_isometry"] < 1e-2 + 0.5 * gap
 
 
 def _rebuilds_the_same_motion(tmp_path, summary):

@@ -133,7 +133,10 @@ def print_pattern(model) -> bytes:
     rulings 0.15 mm in a light brown, and below the sheet a legend and a scale bar.
     Not for Origami Simulator: :func:`to_bytes` writes the importable pattern.
     """
-    mesh = finite_mesh(model)
+    from ..hygiene import cut_slits, merge_short_edges, weld
+
+    # the import style's sheet (welded, slits cut, no edge under 0.5 mm), not triangulated
+    mesh = merge_short_edges(cut_slits(weld(finite_mesh(model))))
     xmin, ymin, xmax, ymax = model.paper.bounds if hasattr(model, "paper") else (
         *mesh.vertices_2d.min(axis=0), *mesh.vertices_2d.max(axis=0))
     w, h = xmax - xmin, ymax - ymin

@@ -7,6 +7,7 @@
 //   "url": "http://127.0.0.1:PORT/index.html",
 //   "viewport": [800, 600],                   // optional
 //   "timeout_ms": 60000,                      // optional, per step
+//   "protocol_timeout_ms": 3600000,           // optional, the longest single evaluate
 //   "steps": [                                // run in order; results collected by name
 //     {"wait": "JS expression"},              // until it is truthy
 //     {"upload": "#selector", "file": "/abs/path"},
@@ -29,6 +30,7 @@ async function main() {
   const browser = await puppeteer.launch({
     executablePath: job.executablePath,
     headless: true,
+    protocolTimeout: job.protocol_timeout_ms || 3600000,   // a long evaluate (a solver run)
     args: ["--no-sandbox", "--disable-dev-shm-usage", "--use-gl=angle", "--use-angle=swiftshader",
       "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist", "--no-first-run",
       "--disable-background-timer-throttling", "--disable-renderer-backgrounding"],
