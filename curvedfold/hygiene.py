@@ -17,8 +17,8 @@ each a function of its own:
    crease that ends on a flat face) becomes a cut: a ``B`` edge of kind ``"slit"``, its two
    sides separate vertices (never a one-face crease).
 3. :func:`merge_short_edges` -- no edge shorter than ``min_edge_mm`` (0.5 mm by default): its
-   two ends become one vertex, the one that matters more staying where it is (a corner of the
-   paper, then a crease end on the outline, then a crease vertex, then a ruling end on the
+   two ends become one vertex, the one that matters more staying where it is (a crease end on
+   the outline, then another crease vertex, a corner of the paper, a ruling end on the
    outline), with its own 2D and 3D positions, so the faces around it stay isometric to the
    pattern up to the distance moved times the bending there.
 4. :func:`triangulate` -- every face split into triangles by ``F`` edges (kind
@@ -237,12 +237,16 @@ def cut_slits(mesh: Mesh) -> Mesh:
 
 # -- 3. short edges ----------------------------------------------------------------------
 
-def _vertex_rank(mesh: Mesh) -> np.ndarray:
-    """How much a vertex matters: 4 paper corner, 3 crease end on the outline, 2 crease vertex,
-    1 other outline vertex (a ruling end), 0 other. A crease vertex outranks a ruling end: moved
-    onto the ruling end its 3D position would follow that ruling's surface, not the surface on
-    the crease's other side (an error of the distance times the fold angle); the ruling end
-    moved onto it dents the outline by less than the minimum edge and stays on its ruling."""
+def _vertex_rank(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """How much a vertex matters, and which vertices are corners of the paper.
+
+    Rank 4 a crease end on the outline, 3 another crease vertex, 2 a paper corner, 1 another
+    outline vertex (a ruling end), 0 other. A vertex on a crease is shared by the faces on both
+    sides of a fold, and its 3D position is right for both; a corner's or a ruling end's only
+    for the faces on its own side. So a crease vertex stays where it is and the other vertex
+    comes to it (the outline then cuts a corner or dents by less than the minimum edge); the
+    other way round the faces across the crease would be off by the distance times the fold
+    angle."""
     n = len(mesh.vertices_2d)
     e, asg, kind = mesh.edges, mesh.edge_assignment, mesh.edge_kind
     outline = asg == "B"
@@ -251,9 +255,8 @@ def _vertex_rank(mesh: Mesh) -> np.ndarray:
     on_out[e[outline].ravel()] = True
     on_crease = np.zeros(n, bool)
     on_crease[e[crease].ravel()] = True
-    rank = np.where(on_crease, 2, np.where(on_out, 1, 0))
-    rank[on_out & on_crease] = 3
     # corners: an outline vertex whose two outline edges turn
+    corner = np.zeros(n, bool)
     ob = e[outline & (kind != "slit")]
     nb: dict[int, list[int]] = {}
     for a, b in ob:
@@ -263,9 +266,9 @@ def _vertex_rank(mesh: Mesh) -> np.ndarray:
     for v, (u, w, *_) in ((v, ns) for v, ns in nb.items() if len(ns) >= 2):
         d1, d2 = p[u] - p[v], p[w] - p[v]
         c = d1 @ d2 / (np.linalg.norm(d1) * np.linalg.norm(d2) + 1e-300)
-        if c > -np.cos(np.radians(1.0)):
-            rank[v] = 4
-    return rank
+        corner[v] = c > -np.cos(np.radians(1.0))
+    rank = np.select([on_crease & on_out, on_crease, corner, on_out], [4, 3, 2, 1], 0)
+    return rank, corner
 
 
 def merge_short_edges(mesh: Mesh, *, min_edge_mm: float = MIN_EDGE_MM) -> Mesh:
@@ -289,7 +292,7 @@ def merge_short_edges(mesh: Mesh, *, min_edge_mm: float = MIN_EDGE_MM) -> Mesh:
     n = len(p2)
     graph = coo_matrix((np.ones(len(short)), (e[short, 0], e[short, 1])), shape=(n, n))
     _, label = connected_components(graph, directed=False)
-    rank = _vertex_rank(mesh)
+    rank, corner = _vertex_rank(mesh)
     target = np.arange(n)
     in_short = np.zeros(n, dtype=bool)
     in_short[e[short].ravel()] = True
@@ -302,7 +305,7 @@ def merge_short_edges(mesh: Mesh, *, min_edge_mm: float = MIN_EDGE_MM) -> Mesh:
             if kept:
                 d = np.linalg.norm(p2[kept] - p2[v], axis=1)
                 j = int(np.argmin(d))
-                if d[j] < min_edge_mm and not rank[v] == rank[kept[j]] == 4:
+                if d[j] < min_edge_mm and not (corner[v] and corner[kept[j]]):
                     target[v] = kept[j]
                     continue
             kept.append(v)

@@ -73,4 +73,7 @@ def test_random_designs_tile_their_sheet_and_export_valid_files(seed, tmp_path):
     assert checked >= 10
     for (path, iso), result in zip(written, fold_library_check([p for p, _ in written])):
         assert result["faces_not_found"] == 0, path
-        assert result["worst_isometry"] <= max(1e-9, 1.01 * iso + 1e-12), path
+        # mesh hygiene (edges under 0.5 mm merged, docs/origami-simulator.md) costs the file
+        # at most 0.02 mm of isometry beyond the model's own figure (measured: 0.011 mm, where
+        # bunched ruling ends on a bending surface thin out)
+        assert result["worst_isometry"] <= max(1e-9, 1.01 * iso + 1e-12) + 0.02, path
