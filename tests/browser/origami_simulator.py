@@ -294,7 +294,7 @@ def _main(argv: list[str]) -> int:
     ap.add_argument("files", nargs="+", type=Path)
     ap.add_argument("--budget", type=int, default=40000)
     ap.add_argument("--percents", default="0.25,0.5,0.75,1.0")
-    ap.add_argument("--damping", type=float, default=None, help="the app's damping setting (default its own, 0.45)")
+    ap.add_argument("--steps-per-percent", type=int, default=2000)
     ap.add_argument("--json", type=Path, help="write every row (with the history) here")
     args = ap.parse_args(argv)
     reason = missing_tools()
@@ -309,6 +309,7 @@ def _main(argv: list[str]) -> int:
               f"{'strain %':>8s} {'RMS mm':>7s} wrong-side")
         for f in args.files:
             ans = fold_in_simulator(browser, server.url, f, budget=args.budget,
+                                    steps_per_percent=args.steps_per_percent,
                                     percents=[float(p) for p in args.percents.split(",")])
             row = compare(ans, f.with_suffix(".fold"), f)
             rows.append(row)
