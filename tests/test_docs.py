@@ -35,8 +35,10 @@ PAGES = [README] + sorted((ROOT / "docs").glob("*.md"))
 #: commands that are what runs this test, not something it can run
 NOT_RUN = ("pip install", "pytest", ".ci/run", "npm ", "node ")
 #: commands whose input no documented command makes (the page says where it came from)
-NO_INPUT = {"curvedfold fit curvedfold/examples/one-crease.toml --target cylinder.ply -o cyl.toml --max-points 1500":
-            "docs/fit.md's cylinder.ply (3000 points on a cylinder section) is not made by any documented command"}
+NO_INPUT = {"curvedfold fit curvedfold/examples/one-crease.toml --target work/cylinder.ply -o cyl.toml --max-points 1500":
+            "docs/fit.md's targets are made by benchmarks/fit_targets.py, a script the pages' runner does not run",
+            "curvedfold fit curvedfold/examples/one-crease.toml --target work/known.csv -o known.toml --report known.json"
+            " --max-points 1500 --sigma 0.5": "the same"}
 #: words that make a command or snippet heavy (slow tier)
 #: (pictures too: each takes seconds; tests/test_picture.py and test_viewer.py cover them everyday)
 HEAVY = ("curvedfold rotational", "curvedfold rgbd", "benchmarks/", "optimise_keyframes", "keyframes.toml",
