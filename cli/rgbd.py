@@ -34,6 +34,21 @@ def _rig(path: Path | None):
         return read_rig(path)
 
 
+def _check_folder(path: Path, overwrite: bool) -> None:
+    """Refuse (exit 2) an output folder that exists with files in it, unless it is one this
+    pipeline wrote and --overwrite is given (then it is replaced whole)."""
+    from curvedfold.exchange.capture import FOLDER_MARKERS, folder_state
+
+    state = folder_state(path)
+    if state == "file":
+        fail_input(f"{path} is a file; expected a folder to write")
+    if state == "other":
+        fail_input(f"{path} holds files of something else (none of {', '.join(FOLDER_MARKERS)}); "
+                   "choose a new folder")
+    if state == "ours" and not overwrite:
+        fail_input(f"{path} exists; use --overwrite to replace it (the whole folder)")
+
+
 def _write_json(path: Path, data) -> None:
     from curvedfold.exchange import write_atomic
 
@@ -82,7 +97,8 @@ def synth(spec, camera, out_dir, frame, to, frames, noise_mm, tilt_deg, azimuth_
     pattern.json, camera.true.toml, and checkerboard/colour_NN.png, ir_NN.png for calibrate.
 
     The camera file is the true device (default: Table 5-1's, with a small distortion)."""
-    from curvedfold.exchange.capture import rig_toml, write_image
+    from curvedfold.exchange import write_atomic
+    from curvedfold.exchange.capture import rig_toml, whole_folder, write_image
     from curvedfold.rgbd import synth as sy
 
     rig = _rig(camera)
@@ -96,31 +112,27 @@ def synth(spec, camera, out_dir, frame, to, frames, noise_mm, tilt_deg, azimuth_
         if frame >= motion.n_frames:
             fail_input(f"--frame {frame} is outside the motion's frames 0-{motion.n_frames - 1}")
         mesh = motion.mesh(frame)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    names = ["rgb.png", "depth.png", "truth.json", "pattern.json", "camera.true.toml"]
-    check_targets([out_dir / n for n in names] +
-                  [out_dir / "checkerboard" / f"{k}_{i:02d}.png" for i in range(views) for k in ("colour", "ir")],
-                  overwrite)
+    _check_folder(out_dir, overwrite)
     settings = sy.Settings(depth_noise_mm=noise_mm, tilt_deg=tilt_deg, azimuth_deg=azimuth_deg,
                            distance_mm=distance_mm, seed=seed)
     with library_errors():
         cap = sy.capture(model, pattern, rig, mesh=mesh, settings=settings)
     capture_id = f"{model.name}-{'design' if frame is None else f'frame{frame}'}-{secrets.token_hex(4)}"
     truth = dict(cap.truth, capture=capture_id, spec=str(spec), frame=frame, model=model.name)
-    write_image(out_dir / "rgb.png", cap.rgb, capture_id=capture_id)
-    write_image(out_dir / "depth.png", cap.depth, capture_id=capture_id)
-    _write_json(out_dir / "truth.json", truth)
-    _write_json(out_dir / "pattern.json", pattern.to_dict())
-    from curvedfold.exchange import write_atomic
-
-    write_atomic(out_dir / "camera.true.toml", rig_toml(rig, comment="the true cameras of this synthetic capture").encode())
-    if views:
-        (out_dir / "checkerboard").mkdir(exist_ok=True)
-        boards = sy.board_views(rig, views=views, board=parse_dots(board), square_mm=square_mm, seed=seed)
-        with progress(range(views), "checkerboards") as bar:
-            for i, (colour, amplitude, _) in zip(bar, boards):
-                write_image(out_dir / "checkerboard" / f"colour_{i:02d}.png", colour)
-                write_image(out_dir / "checkerboard" / f"ir_{i:02d}.png", amplitude)
+    with whole_folder(out_dir) as tmp:
+        write_image(tmp / "rgb.png", cap.rgb, capture_id=capture_id)
+        write_image(tmp / "depth.png", cap.depth, capture_id=capture_id)
+        _write_json(tmp / "truth.json", truth)
+        _write_json(tmp / "pattern.json", pattern.to_dict())
+        write_atomic(tmp / "camera.true.toml",
+                     rig_toml(rig, comment="the true cameras of this synthetic capture").encode())
+        if views:
+            (tmp / "checkerboard").mkdir()
+            boards = sy.board_views(rig, views=views, board=parse_dots(board), square_mm=square_mm, seed=seed)
+            with progress(range(views), "checkerboards") as bar:
+                for i, (colour, amplitude, _) in zip(bar, boards):
+                    write_image(tmp / "checkerboard" / f"colour_{i:02d}.png", colour)
+                    write_image(tmp / "checkerboard" / f"ir_{i:02d}.png", amplitude)
     seen = int(np.sum(truth["dots"]["visible"]))
     say(f"wrote {out_dir}: capture {capture_id}, {seen} dots visible, {views} checkerboard views")
 
@@ -248,26 +260,25 @@ def reconstruct_cmd(capture, camera, spec, out_dir, no_rulings, dots, dot_seed, 
 
     The dot pattern is the capture's pattern.json, else --dots/--dot-seed/--pitch-mm."""
     from curvedfold.exchange import write_atomic
-    from curvedfold.exchange.capture import polygon_obj, write_ply
+    from curvedfold.exchange.capture import polygon_obj, whole_folder, write_ply
 
     rig, rgb, depth, model, pattern, _ = _load_capture(capture, camera, spec, dots, dot_seed, pitch_mm)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    names = ["dots.json", "cloud.ply", "rulings.json", "polygon.obj", "summary.json"]
-    check_targets([out_dir / n for n in names], overwrite)
+    _check_folder(out_dir, overwrite)
     rec = _reconstruct(capture, rig, rgb, depth, model, pattern, not no_rulings)
     d = rec.dots
-    _write_json(out_dir / "dots.json", {
-        "dots": [{"row": int(r), "col": int(c), "pixel": p.round(3).tolist(), "sheet_mm": u.round(4).tolist(),
-                  "xyz_mm": None if not np.isfinite(x[0]) else x.round(4).tolist(), "surface": int(s)}
-                 for r, c, p, u, x, s in zip(d["row"], d["col"], d["pixel"], d["uv"], d["xyz"], d["surface"])]})
-    write_ply(out_dir / "cloud.ply", rec.cloud.points, rec.cloud.rgb)
-    for k in range(len(rec.surfaces)):
-        part = rec.surface_cloud.of(k)
-        write_ply(out_dir / f"surface_{k}.ply", part.points)
-    _write_json(out_dir / "rulings.json", {"surfaces": [None if r is None else r.to_dict() for r in rec.rulings]})
-    write_atomic(out_dir / "polygon.obj", polygon_obj(rec.rulings))
     summary = rec.summary()
-    _write_json(out_dir / "summary.json", summary)
+    with whole_folder(out_dir) as tmp:
+        _write_json(tmp / "dots.json", {
+            "dots": [{"row": int(r), "col": int(c), "pixel": p.round(3).tolist(), "sheet_mm": u.round(4).tolist(),
+                      "xyz_mm": None if not np.isfinite(x[0]) else x.round(4).tolist(), "surface": int(s)}
+                     for r, c, p, u, x, s in zip(d["row"], d["col"], d["pixel"], d["uv"], d["xyz"], d["surface"])]})
+        write_ply(tmp / "cloud.ply", rec.cloud.points, rec.cloud.rgb)
+        for k in range(len(rec.surfaces)):
+            part = rec.surface_cloud.of(k)
+            write_ply(tmp / f"surface_{k}.ply", part.points)
+        _write_json(tmp / "rulings.json", {"surfaces": [None if r is None else r.to_dict() for r in rec.rulings]})
+        write_atomic(tmp / "polygon.obj", polygon_obj(rec.rulings))
+        _write_json(tmp / "summary.json", summary)
     click.echo(f"dots: {summary['blobs']} blobs, {summary['named']} named "
                f"({summary['named_from_windows']} by windows), {summary['lifted']} in 3D; "
                f"{summary['cloud_points']} depth points")

@@ -257,6 +257,47 @@ def test_rulings_of_a_cylinder_and_a_cone(kind):
             assert rms < np.sqrt(np.mean(np.sum((best - true) ** 2, axis=1))) + 0.3
 
 
+def _band_fit_by_hand(uv, points, p, t, L, band):
+    """The band fit of rgbd/ruled.py's docstring for one segment, straightforwardly: the band's
+    points, their plane by SVD, the heights' least-squares fit with s from the segment's middle."""
+    n = np.array([-t[1], t[0]])
+    s, y = (uv - p) @ t, (uv - p) @ n
+    m = (s >= 0) & (s <= L) & (np.abs(y) <= band / 2)
+    pts = points[m]
+    centre = pts.mean(axis=0)
+    normal = np.linalg.svd(pts - centre)[2][2]
+    normal = -normal if normal @ centre > 0 else normal
+    z = (pts - centre) @ normal
+    s, y = s[m] - L / 2, y[m]
+    a = np.c_[np.ones_like(s), s, y, s * y, y * y, s * s, s * y * y]
+    coef = np.linalg.lstsq(a, z, rcond=None)[0]
+    sigma2 = np.sum((z - a @ coef) ** 2) / (len(z) - 7)
+    se = np.sqrt(np.linalg.inv(a.T @ a)[3, 3] * sigma2)
+    return coef[3], se, int(m.sum()), coef[5]
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "cone"])
+def test_all_bands_at_once_match_each_band_fitted_by_hand(kind):
+    rng = np.random.default_rng(5)
+    region, surface, _ = _ruled_surface(kind)
+    lo, hi = np.array(region.bounds[:2]), np.array(region.bounds[2:])
+    uv = rng.uniform(lo, hi, (3000, 2))
+    pts = surface(uv) + [0, 0, 400.0] + rng.normal(0, 0.5, (len(uv), 3))
+    p = lo + [1.0, 2.0]
+    ends = np.array([hi, [hi[0], lo[1] + 10], [lo[0] + 60, hi[1]], [lo[0] + 5, hi[1]], [hi[0] - 20, hi[1] - 70]])
+    d = ends - p
+    L = np.linalg.norm(d, axis=1)
+    offset = pts.mean(axis=0)
+    twist, se, coverage, count, bend = ruled._band_twists(uv, pts - offset, p, d / L[:, None], L, 36.0, offset)
+    assert np.all(coverage > 0.5)
+    for b in range(len(ends)):
+        want = _band_fit_by_hand(uv, pts, p, d[b] / L[b], L[b], 36.0)
+        assert count[b] == want[2]
+        assert twist[b] == pytest.approx(want[0], rel=1e-6, abs=1e-12)
+        assert se[b] == pytest.approx(want[1], rel=1e-6)
+        assert bend[b] == pytest.approx(want[3], rel=1e-6, abs=1e-12)
+
+
 def test_face_planes_of_a_flat_sheet():
     import shapely
 
@@ -344,6 +385,7 @@ def test_ply_and_toml_read_back_independently(tmp_path):
 CASES = [(name, label) for name in rgbd_accuracy.DESIGNS for label in ("design", "half-flat", "folded-45")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,label", CASES)
 def test_end_to_end_on_three_designs_at_three_states(name, label):
     spec = example(name)
@@ -355,6 +397,7 @@ def test_end_to_end_on_three_designs_at_three_states(name, label):
     assert r["alpha_err_deg"] <= 2.0, r
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["one-crease", "one-crease-rulings"])
 def test_rulings_of_a_capture_follow_the_model(name):
     spec = example(name)
@@ -513,3 +556,38 @@ def test_cli_without_opencv_says_how_to_install(cli_capture, monkeypatch):
     assert result.exit_code == 1 and "OpenCV" in result.output
     result = runner.invoke(main, ["pattern", str(spec), "-o", str(root / "y.svg"), "--png-px-per-mm", "0"])
     assert result.exit_code == 0, result.output
+
+
+def test_cli_capture_folders_are_written_whole(cli_capture, tmp_path, monkeypatch):
+    runner, main, root, spec = cli_capture
+    out = tmp_path / "cap"
+    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "2"]).exit_code == 0
+    assert len(list((out / "checkerboard").glob("*.png"))) == 4
+    again = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1"])
+    assert again.exit_code == 2 and "--overwrite" in again.output
+    # a re-run with fewer views replaces the whole folder: no stale view of the first run is left
+    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1",
+                                "--overwrite"]).exit_code == 0
+    assert sorted(p.name for p in (out / "checkerboard").iterdir()) == ["colour_00.png", "ir_00.png"]
+    # a folder of something else is never replaced
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep")
+    refused = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(other), "--views", "0", "--overwrite"])
+    assert refused.exit_code == 2 and "something else" in refused.output
+    assert (other / "notes.txt").read_text() == "keep"
+    # an interrupted run leaves neither the folder nor a partial one
+    import curvedfold.exchange.capture as capture_files
+
+    calls = []
+
+    def interrupted(path, *args, **kwargs):
+        calls.append(path)
+        if len(calls) > 1:
+            raise KeyboardInterrupt
+        return write_image(path, *args, **kwargs)
+
+    monkeypatch.setattr(capture_files, "write_image", interrupted)
+    runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(tmp_path / "killed"), "--views", "0"])
+    assert len(calls) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cap", "mine"]

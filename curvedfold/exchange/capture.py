@@ -14,9 +14,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 import struct
+import tempfile
 import tomllib
 import zlib
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -25,10 +29,61 @@ from ..errors import SpecError
 from . import write_atomic
 from ._common import dumps_toml, read_bytes
 
-__all__ = ["dumps_toml", "polygon_obj", "read_capture", "read_image", "read_rig", "rig_toml", "write_image",
-           "write_ply"]
+__all__ = ["dumps_toml", "folder_state", "polygon_obj", "read_capture", "read_image", "read_rig", "rig_toml",
+           "whole_folder", "write_image", "write_ply"]
 
 _ID_KEY = b"curvedfold-capture"
+
+
+# -- folders written whole -----------------------------------------------------------------------
+#: a file that marks a folder as one this pipeline wrote (so that --overwrite may replace it whole)
+FOLDER_MARKERS = ("rgb.png", "summary.json")
+
+
+def folder_state(path: str | Path) -> str:
+    """"absent", "empty", "ours" (a capture or reconstruction: it holds one of
+    :data:`FOLDER_MARKERS`), "other" (a folder of something else) or "file"."""
+    path = Path(path)
+    if not path.exists():
+        return "absent"
+    if not path.is_dir():
+        return "file"
+    names = {p.name for p in path.iterdir()}
+    if not names:
+        return "empty"
+    return "ours" if names & set(FOLDER_MARKERS) else "other"
+
+
+@contextmanager
+def whole_folder(path: str | Path):
+    """A temporary folder beside ``path`` to write into; when the block ends without error it
+    replaces ``path`` by renames (an earlier folder there goes whole, so nothing of it is left
+    to be read as part of the new one), and on any error it is removed. A killed process
+    leaves only a hidden ``.NAME.*.part`` folder, never a folder that looks complete.
+
+    The caller decides whether ``path`` may be replaced (:func:`folder_state`)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part"))
+    try:
+        yield tmp
+        os.chmod(tmp, 0o777 & ~_umask())
+        if path.exists():
+            old = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".old"))
+            os.replace(path, old / "folder")
+            os.replace(tmp, path)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 # -- PNG ---------------------------------------------------------------------------------------

@@ -64,43 +64,117 @@ def _boundary_samples(region, spacing: float) -> np.ndarray:
     return np.array([ring.interpolate(t, normalized=True).coords[0] for t in np.arange(n) / n])
 
 
-def _band_twist(uv, points, p, t, L, band):
-    """Twist, its standard error and the coverage of the band of the segment ``p + s t``."""
-    n = np.array([-t[1], t[0]])
-    d = uv - p
-    s, y = d @ t, d @ n
-    m = (s >= 0) & (s <= L) & (np.abs(y) <= band / 2)
-    count = int(m.sum())
-    if count < 30:
-        return np.nan, np.inf, 0.0, count, np.nan
-    # covered along its length on both sides: a band cut by the boundary is biased
-    along = np.minimum((s[m] / L * 10).astype(int), 9)
-    side = y[m] > 0
-    coverage = float(min(np.mean(np.bincount(along[side], minlength=10) >= 2),
-                         np.mean(np.bincount(along[~side], minlength=10) >= 2)))
-    pts = points[m]
-    centre = pts.mean(axis=0)
-    normal = np.linalg.svd(pts - centre, full_matrices=False)[2][2]
-    if normal @ centre > 0:  # one side for every band: towards the camera
-        normal = -normal
-    z = (pts - centre) @ normal
-    d_, se, f = _twist(s[m] - L / 2, y[m], z)
-    return d_, se, coverage, count, f
+_BASIS = ((0, 0), (1, 0), (0, 1), (1, 1), (0, 2), (2, 0), (1, 2))  # exponents of s, y: 1 s y sy y2 s2 sy2
+_UNIT = 100.0  # mm: sheet offsets are scaled to this unit so that the moments stay near 1
 
 
-def _twist(s, y, z):
-    """Twist ``d`` (1/mm), its standard error, and the bending along, ``f``, of the fit in
-    the module docstring."""
-    a = np.c_[np.ones_like(s), s, y, s * y, y * y, s * s, s * y * y]
-    scale = np.array([1.0, 1e-2, 1e-2, 1e-4, 1e-4, 1e-4, 1e-6])  # conditioning; undone below
-    coef, _, rank, _ = np.linalg.lstsq(a / scale, z, rcond=None)
-    if rank < a.shape[1] or len(z) <= a.shape[1] + 3:
-        return np.nan, np.inf, np.nan
-    coef = coef / scale
-    dof = len(z) - a.shape[1]
-    sigma2 = float(np.sum((z - a @ coef) ** 2)) / dof
-    cov = np.linalg.pinv((a / scale).T @ (a / scale)) * sigma2
-    return coef[3], float(np.sqrt(cov[3, 3])) / scale[3], coef[5]
+def _monomials(dx, dy, degree):
+    """``dx^a dy^b`` for a + b <= degree, ``(n, m)``, and their exponents ``[(a, b), ...]``."""
+    exps = [(a, k - a) for k in range(degree + 1) for a in range(k + 1)]
+    px = [np.ones_like(dx)]
+    py = [np.ones_like(dy)]
+    for _ in range(degree):
+        px.append(px[-1] * dx)
+        py.append(py[-1] * dy)
+    return np.stack([px[a] * py[b] for a, b in exps], axis=-1), exps
+
+
+def _expansion(c, s_, j, k, exps):
+    """Coefficients ``(B, m)`` of ``s^j y^k`` over the monomials ``exps`` of (dx, dy), with
+    ``s = c dx + s_ dy`` and ``y = -s_ dx + c dy`` (one direction per row)."""
+    poly = {(0, 0): np.ones_like(c)}
+    for lin in [(c, s_)] * j + [(-s_, c)] * k:
+        new = {}
+        for (a, b), v in poly.items():
+            new[a + 1, b] = new.get((a + 1, b), 0) + v * lin[0]
+            new[a, b + 1] = new.get((a, b + 1), 0) + v * lin[1]
+        poly = new
+    col = {e: i for i, e in enumerate(exps)}
+    out = np.zeros((len(c), len(exps)))
+    for e, v in poly.items():
+        out[:, col[e]] = v
+    return out
+
+
+def _band_twists(uv, points, p, t, L, band, offset):
+    """The fit of the module docstring in the band of each segment ``p + s t_b``, ``0 <= s <= L_b``
+    (``t (B, 2)`` unit directions, ``L (B,)`` mm): twist ``d``, its standard error, the
+    coverage of the band, its point count and the bending along ``f``, each ``(B,)``.
+
+    All bands at once from masked sums: the least-squares normal equations of the fit,
+    the band's mean and scatter (its plane) and the heights' sum of squares are sums over
+    the band's points of monomials of the points' offsets from ``p``, so one product of the
+    band masks with the points' monomials gives them all; the sums of ``s^j y^k`` follow by
+    expanding ``s`` and ``y`` in the offsets. (The fit's origin on the segment does not change
+    ``d``, its error or ``f``: the basis spans the same space from any origin.) ``points``
+    are centred near 0 (the caller subtracts their mean, ``offset``, which orients each
+    band's normal towards the camera); ``uv`` is in mm.
+    """
+    B, n = len(t), len(uv)
+    q = (uv - p) / _UNIT
+    nrm = np.c_[-t[:, 1], t[:, 0]]
+    # (n, B) in float32, where the work is (only which band holds a point is taken from them)
+    qx, qy = q[:, :1].astype(np.float32), q[:, 1:].astype(np.float32)
+    S = qx * t[:, 0].astype(np.float32) + qy * t[:, 1].astype(np.float32)
+    Y = qx * nrm[:, 0].astype(np.float32) + qy * nrm[:, 1].astype(np.float32)
+    Lu, h = L / _UNIT, band / 2 / _UNIT
+    M = (S >= 0) & (S <= Lu.astype(np.float32)) & (np.abs(Y) <= np.float32(h))
+    count = M.sum(axis=0)
+    f6, exps = _monomials(q[:, 0], q[:, 1], 6)                       # (n, 28), degree <= 6
+    f3p = f6[:, :10, None] * points[:, None, :]                      # degree <= 3, times x, y, z
+    pp = points[:, :, None] * points[:, None, :]
+    G = M.T.astype(float) @ np.concatenate([f6, f3p.reshape(n, 30), pp.reshape(n, 9)], axis=1)
+    g6, g3p, gpp = G[:, :28], G[:, 28:58].reshape(B, 10, 3), G[:, 58:].reshape(B, 3, 3)
+    c, s_ = t[:, 0], t[:, 1]
+    sums = {}
+
+    def moment(j, k):
+        if (j, k) not in sums:
+            sums[j, k] = np.einsum("bm,bm->b", _expansion(c, s_, j, k, exps), g6)
+        return sums[j, k]
+
+    ata = np.stack([np.stack([moment(a[0] + b[0], a[1] + b[1]) for b in _BASIS], -1) for a in _BASIS], -2)
+    atp = np.stack([np.einsum("bm,bmx->bx", _expansion(c, s_, j, k, exps[:10]), g3p) for j, k in _BASIS], 1)
+    twist = np.full(B, np.nan)
+    se = np.full(B, np.inf)
+    bend = np.full(B, np.nan)
+    coverage = _coverage(M, S, Y, Lu)
+    ok = count > len(_BASIS) + 3
+    ok &= count >= 30
+    if ok.any():
+        k = np.flatnonzero(ok)
+        m = count[k].astype(float)
+        centre = g3p[k, 0] / m[:, None]
+        scatter = gpp[k] - m[:, None, None] * centre[:, :, None] * centre[:, None, :]
+        normal = np.linalg.eigh(scatter)[1][:, :, 0]
+        normal = np.where((np.einsum("bx,bx->b", normal, centre + offset) > 0)[:, None],
+                          -normal, normal)
+        a = ata[k]
+        atz = np.einsum("bix,bx->bi", atp[k], normal) - np.einsum("bx,bx->b", centre, normal)[:, None] * a[:, :, 0]
+        zz = np.einsum("bx,bxy,by->b", normal, scatter, normal)
+        w = np.linalg.eigvalsh(a)
+        full = w[:, 0] > 1e-12 * w[:, -1]
+        inv = np.linalg.pinv(a)
+        coef = np.einsum("bij,bj->bi", inv, atz)
+        # the residual sum of squares, written so that an error in coef enters at second order
+        rss = zz - 2 * np.einsum("bi,bi->b", coef, atz) + np.einsum("bi,bij,bj->b", coef, a, coef)
+        sigma2 = np.maximum(rss, 0.0) / (m - len(_BASIS))
+        k = k[full]
+        twist[k] = coef[full, 3] / _UNIT ** 2
+        se[k] = np.sqrt(inv[full, 3, 3] * sigma2[full]) / _UNIT ** 2
+        bend[k] = coef[full, 5] / _UNIT ** 2
+    return twist, se, coverage, count, bend
+
+
+def _coverage(M, S, Y, Lu):
+    """Covered along its length on both sides (a band cut by the boundary is biased): the
+    smaller over the two sides of the share of the ten stretches along the band holding two
+    points or more, ``(B,)``."""
+    B = M.shape[1]
+    along = np.minimum((S * (10 / Lu).astype(np.float32)).astype(np.int32), 9)
+    cell = np.where(M, along * 2 + (Y > 0) + np.arange(B, dtype=np.int32) * 21, np.arange(B, dtype=np.int32) * 21 + 20)
+    cells = np.bincount(cell.ravel(), minlength=B * 21).reshape(B, 21)[:, :20].reshape(B, 10, 2)
+    return (cells >= 2).mean(axis=1).min(axis=1)
 
 
 def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: float = 6.0,
@@ -118,6 +192,8 @@ def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: flo
     import shapely
 
     ends = _boundary_samples(region, spacing)
+    offset = points.mean(axis=0) if len(points) else np.zeros(3)
+    centred = points - offset
     grown = region.buffer(1e-6)
     found = []
     for a in range(len(ends)):
@@ -134,11 +210,8 @@ def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: flo
         theta = np.arctan2(d[idx, 1], d[idx, 0])
         order = np.argsort(theta)
         idx, theta = idx[order], theta[order]
-        rows = [_band_twist(uv, points, p, d[b] / length[b], length[b], band) for b in idx]
-        tw = np.array([r[0] for r in rows])
-        se = np.array([r[1] for r in rows])
-        cov = np.array([r[2] for r in rows])
-        bend = np.array([r[4] for r in rows])
+        tw, se, cov, counts, bend = _band_twists(uv, centred, p, d[idx] / length[idx, None], length[idx],
+                                                 band, offset)
         good = np.isfinite(tw) & (cov >= min_coverage)
         for k in range(len(idx) - 1):
             step = theta[k + 1] - theta[k]
@@ -169,7 +242,7 @@ def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: flo
             q = _exit(grown, p, th)
             if q is None or np.linalg.norm(q - p) < min_length:
                 continue
-            found.append((np.degrees(error), min(cov[k], cov[k + 1]), int(rows[k][3]), p, q))
+            found.append((np.degrees(error), min(cov[k], cov[k + 1]), int(counts[k]), p, q))
     chosen = _supported(_non_crossing(found, min_gap))
     segs = np.array([[c[3], c[4]] for c in chosen]).reshape(-1, 2, 2)
     faces = _faces(region, segs, uv, points)
