@@ -65,7 +65,7 @@ def require_opencv() -> None:
         import cv2  # noqa: F401
     except ImportError:
         raise click.ClickException("this needs OpenCV: pip install 'curvedfold[rgbd]' "
-                                   "(opencv-python-headless)") from None
+                                   "(opencv-contrib-python-headless)") from None
 
 
 def say(message: str) -> None:

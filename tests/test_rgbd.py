@@ -16,7 +16,7 @@ try:
 except ImportError:  # the test extra installs it; CI must not pass by skipping
     if os.environ.get("CI", "").lower() == "true":
         raise
-    pytest.skip("OpenCV (opencv-python-headless, in the test and rgbd extras) is not installed",
+    pytest.skip("OpenCV (opencv-contrib-python-headless, in the test and rgbd extras) is not installed",
                 allow_module_level=True)
 
 import curvedfold as cf  # noqa: E402
@@ -173,6 +173,24 @@ def test_too_few_dots_is_a_capture_error(one_crease, rig, flat_capture):
 
 
 # -- surfaces, lifting, fits ------------------------------------------------------------------
+def test_dot_checks_flag_an_outlier_and_see_a_wrong_depth_unit():
+    from curvedfold.rgbd.quality import Thresholds, dot_checks, problems
+
+    rng = np.random.default_rng(2)
+    r, c = np.divmod(np.arange(100), 10)
+    uv = np.c_[c, r] * 10.0
+    xyz = np.c_[uv, np.full(100, 500.0)] + rng.normal(0, 0.2, (100, 3))
+    xyz[55] += [0.0, 0.0, 6.0]               # one dot off the sheet by 6 mm (its distances change by 1.7)
+    got = dot_checks(r, c, np.zeros(100, int), xyz, 10.0)
+    assert np.flatnonzero(got["outlier"]).tolist() == [55]
+    assert abs(got["spacing_ratio"] - 1) < 0.01 and got["dot_residual_mm"] < 0.5
+    scaled = dot_checks(r, c, np.zeros(100, int), xyz * 5, 10.0)
+    assert abs(scaled["spacing_ratio"] - 5) < 0.05
+    said = problems({"spacing_ratio": 1.1, "named_fraction": 0.5, "dot_like_blobs": 300}, Thresholds())
+    assert len(said) == 2 and "depth unit" in said[1] and "50.0 % of the 300" in said[0]
+    assert problems({"spacing_ratio": 1.01, "named_fraction": 0.99}) == []
+
+
 def test_regions_are_the_two_sides(one_crease):
     regions = cloud.regions(one_crease.mesh())
     assert len(regions) == 2
@@ -288,7 +306,7 @@ def test_all_bands_at_once_match_each_band_fitted_by_hand(kind):
     d = ends - p
     L = np.linalg.norm(d, axis=1)
     offset = pts.mean(axis=0)
-    twist, se, coverage, count, bend = ruled._band_twists(uv, pts - offset, p, d / L[:, None], L, 36.0, offset)
+    twist, se, coverage, count, bend, _ = ruled._band_twists(uv, pts - offset, p, d / L[:, None], L, 36.0, offset)
     assert np.all(coverage > 0.5)
     for b in range(len(ends)):
         want = _band_fit_by_hand(uv, pts, p, d[b] / L[b], L[b], 36.0)
@@ -349,8 +367,15 @@ def test_camera_file_round_trip_and_errors(tmp_path, rig):
     with pytest.raises(SpecError, match=r"cam\.toml: colour\.fy: missing field 'fy'"):
         read_rig(path)
     path.write_text(text.replace("[depth_to_colour]", "[depth_to_color]"))
+    with pytest.raises(SpecError, match="unknown table \\[depth_to_color\\]; expected"):
+        read_rig(path)
+    path.write_text(text.split("[depth_to_colour]")[0])
     with pytest.raises(SpecError, match="missing table \\[depth_to_colour\\]"):
         read_rig(path)
+    # depth aligned to colour: the colour camera alone is a rig
+    path.write_text(text.split("[depth]")[0])
+    aligned = read_rig(path, depth_required=False)
+    assert aligned.depth is aligned.colour and np.array_equal(aligned.t, np.zeros(3))
 
 
 def test_png_capture_ids_and_sizes(tmp_path, rig):
@@ -516,10 +541,12 @@ def test_cli_bad_input_is_one_line_exit_2(cli_capture, tmp_path):
         assert "Traceback" not in result.output and len(result.output.strip().splitlines()) == 1
         return result.output
 
+    true_cam = str(cap / "camera.true.toml")
     # a missing image
     missing = tmp_path / "missing"
     missing.mkdir()
-    assert "rgb.png: cannot read the image" in run("reconstruct", str(missing), "--spec", str(spec), "-o", str(tmp_path / "r"))
+    assert "rgb.png: cannot read the image" in run("reconstruct", str(missing), "--spec", str(spec), "-o",
+                                                   str(tmp_path / "r"), "--camera", true_cam)
     # depth and colour of different captures
     other = tmp_path / "other"
     result = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(other), "--views", "0", "--seed", "1"])
@@ -528,7 +555,8 @@ def test_cli_bad_input_is_one_line_exit_2(cli_capture, tmp_path):
     mixed.mkdir()
     (mixed / "rgb.png").write_bytes((cap / "rgb.png").read_bytes())
     (mixed / "depth.png").write_bytes((other / "depth.png").read_bytes())
-    assert "must come from one capture" in run("reconstruct", str(mixed), "--spec", str(spec), "-o", str(tmp_path / "r"))
+    assert "must come from one capture" in run("reconstruct", str(mixed), "--spec", str(spec), "-o", str(tmp_path / "r"),
+                                               "--camera", true_cam)
     # a camera file without a needed field
     cam = tmp_path / "cam.toml"
     cam.write_text((cap / "camera.true.toml").read_text().replace("cx = ", "c_x = ", 1))
@@ -539,11 +567,25 @@ def test_cli_bad_input_is_one_line_exit_2(cli_capture, tmp_path):
     blank.mkdir()
     write_image(blank / "rgb.png", np.full((720, 1280, 3), 200, np.uint8))
     (blank / "depth.png").write_bytes((cap / "depth.png").read_bytes())
-    out = run("reconstruct", str(blank), "--spec", str(spec), "-o", str(tmp_path / "r"))
-    assert "rgb.png: found 0 dot(s)" in out
+    # no pattern.json and no --dots: the pattern is never assumed
+    out = run("reconstruct", str(blank), "--spec", str(spec), "-o", str(tmp_path / "r"), "--camera", true_cam)
+    assert "no pattern.json" in out and "--pattern" in out
+    out = run("reconstruct", str(blank), "--spec", str(spec), "-o", str(tmp_path / "r"), "--camera", true_cam,
+              "--dots", "20x20")
+    assert "found 0 dot(s)" in out
+    assert not (tmp_path / "r").exists()  # nothing written, not even an empty folder
     # an unreadable image and a missing frame
     (blank / "rgb.png").write_bytes(b"junk")
-    assert "rgb.png: not a readable image" in run("fit", str(blank), "--spec", str(spec), "-o", str(tmp_path / "f.toml"))
+    assert "rgb.png: not a readable image" in run("fit", str(blank), "--spec", str(spec), "-o", str(tmp_path / "f.toml"),
+                                                  "--camera", true_cam)
+    # a spec the fit cannot take is refused before any work (this capture folder does not even exist)
+    runner.invoke(main, ["example", "one-crease-3d", "-o", str(tmp_path)])
+    out = run("fit", str(tmp_path / "nowhere"), "--spec", str(tmp_path / "one-crease-3d.toml"), "-o",
+              str(tmp_path / "f.toml"))
+    assert "mode '3d'" in out
+    # a depth scale that is not one
+    assert "millimetres per unit" in runner.invoke(main, ["rgbd", "reconstruct", str(cap), "--spec", str(spec), "-o",
+                                                          str(tmp_path / "r"), "--depth-scale", "cm"]).output
     assert "--frame 99" in run("synth", str(spec), "-o", str(tmp_path / "s"), "--frame", "99", "--views", "0")
 
 
@@ -561,14 +603,14 @@ def test_cli_without_opencv_says_how_to_install(cli_capture, monkeypatch):
 def test_cli_capture_folders_are_written_whole(cli_capture, tmp_path, monkeypatch):
     runner, main, root, spec = cli_capture
     out = tmp_path / "cap"
-    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "2"]).exit_code == 0
-    assert len(list((out / "checkerboard").glob("*.png"))) == 4
-    again = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1"])
+    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1"]).exit_code == 0
+    assert len(list((out / "checkerboard").glob("*.png"))) == 2
+    again = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "0"])
     assert again.exit_code == 2 and "--overwrite" in again.output
     # a re-run with fewer views replaces the whole folder: no stale view of the first run is left
-    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1",
+    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "0",
                                 "--overwrite"]).exit_code == 0
-    assert sorted(p.name for p in (out / "checkerboard").iterdir()) == ["colour_00.png", "ir_00.png"]
+    assert not (out / "checkerboard").exists() and (out / "rgb.png").exists()
     # a folder of something else is never replaced
     other = tmp_path / "mine"
     other.mkdir()
@@ -591,3 +633,60 @@ def test_cli_capture_folders_are_written_whole(cli_capture, tmp_path, monkeypatc
     runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(tmp_path / "killed"), "--views", "0"])
     assert len(calls) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cap", "mine"]
+
+
+def test_cli_depth_in_tum_units_needs_its_scale(cli_capture, tmp_path):
+    runner, main, root, spec = cli_capture
+    cap = root / "capture"
+    tum = tmp_path / "tum"
+    tum.mkdir()
+    depth, capture_id = read_image(cap / "depth.png", kind="depth")
+    write_image(tum / "depth.png", (depth.astype(np.int64) * 5).astype(np.uint16), capture_id=capture_id)
+    for name in ("rgb.png", "pattern.json"):
+        (tum / name).write_bytes((cap / name).read_bytes())
+    common = ["--spec", str(spec), "--camera", str(cap / "camera.true.toml"), "--no-rulings"]
+    wrong = runner.invoke(main, ["rgbd", "reconstruct", str(tum), "-o", str(tmp_path / "r0"), *common])
+    assert wrong.exit_code == 2 and "4.9" in wrong.output and "--depth-scale" not in wrong.output.split("Error")[0]
+    assert "depth unit is wrong" in wrong.output and "0.2" in wrong.output
+    good = runner.invoke(main, ["rgbd", "reconstruct", str(tum), "-o", str(tmp_path / "r1"), "--depth-scale", "tum",
+                                *common])
+    assert good.exit_code == 0, good.output
+    mm = runner.invoke(main, ["rgbd", "reconstruct", str(cap), "-o", str(tmp_path / "r2"), *common])
+    assert mm.exit_code == 0, mm.output
+    a = json.loads((tmp_path / "r1" / "dots.json").read_text())["dots"]
+    b = json.loads((tmp_path / "r2" / "dots.json").read_text())["dots"]
+    assert [d["xyz_mm"] for d in a] == [d["xyz_mm"] for d in b]  # 5 x 0.2 mm is the same depth exactly
+    # a depth unit a little off is a quality warning on stderr and exit 1; --accept-poor goes on
+    poor = runner.invoke(main, ["rgbd", "reconstruct", str(tum), "-o", str(tmp_path / "r4"), "--depth-scale", "0.22",
+                                *common])
+    assert poor.exit_code == 1 and "warning: the dots' 3D spacing is 1.09" in poor.output, poor.output
+    assert "depth unit" in poor.output
+    assert json.loads((tmp_path / "r4" / "summary.json").read_text())["problems"]
+    accepted = runner.invoke(main, ["rgbd", "reconstruct", str(tum), "-o", str(tmp_path / "r4"), "--depth-scale",
+                                    "0.22", "--accept-poor", "--overwrite", *common])
+    assert accepted.exit_code == 0 and "warning:" in accepted.output
+    # capture.toml says it as well as the option
+    (tum / "capture.toml").write_text('depth_scale_mm = 0.2\ndepth_frame = "depth"\n')
+    assert runner.invoke(main, ["rgbd", "reconstruct", str(tum), "-o", str(tmp_path / "r3"), *common]).exit_code == 0
+
+
+@pytest.mark.slow
+def test_cli_depth_aligned_to_colour_and_no_camera_file(cli_capture, tmp_path):
+    runner, main, root, spec = cli_capture
+    cap = tmp_path / "aligned"
+    made = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(cap), "--views", "0", "--depth-frame", "colour"])
+    assert made.exit_code == 0, made.output
+    depth, _ = read_image(cap / "depth.png", kind="depth")
+    assert depth.shape == (720, 1280)
+    # the camera file of an aligned capture needs only the colour camera
+    colour_only = tmp_path / "colour.toml"
+    colour_only.write_text(dumps_toml({"colour": Rig.default().colour.to_dict()}))
+    result = runner.invoke(main, ["rgbd", "reconstruct", str(cap), "--spec", str(spec), "--camera", str(colour_only),
+                                  "-o", str(tmp_path / "rec"), "--no-rulings"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "rec" / "summary.json").read_text())
+    assert abs(summary["quality"]["spacing_ratio"] - 1) < 0.03 and summary["named"] >= 380
+    # without a camera file the default rig is used only with a warning
+    result = runner.invoke(main, ["rgbd", "reconstruct", str(cap), "--spec", str(spec), "-o", str(tmp_path / "rec2"),
+                                  "--no-rulings"])
+    assert "warning: no camera file" in result.output

@@ -1,8 +1,9 @@
 """Files of the RGBD pipeline: images, camera files, captures, point clouds, TOML.
 
-A capture folder holds ``rgb.png`` (8-bit RGB), ``depth.png`` (16-bit, mm, 0 where
-missing) and, for synthetic ones, ``truth.json``; ``pattern.json`` names the printed
-dot pattern. The two images carry the same capture id in a PNG text chunk
+A capture folder (docs/rgbd.md) holds ``rgb.png`` (8-bit RGB), ``depth.png`` (16-bit,
+``depth_scale_mm`` mm per unit, 0 where missing; raw depth-camera pixels, or aligned to
+the colour image), ``pattern.json`` (the printed dot pattern), optionally ``capture.toml``
+(the depth's unit and frame) and ``camera.toml``, and, for synthetic ones, ``truth.json``. The two images carry the same capture id in a PNG text chunk
 (``curvedfold-capture``), so that a colour and a depth image of different captures
 are refused. Camera files are TOML (``[colour]``, ``[depth]`` with width, height,
 fx, fy, cx, cy, distortion; ``[depth_to_colour]`` with rotation and
@@ -29,7 +30,7 @@ from ..errors import SpecError
 from . import write_atomic
 from ._common import dumps_toml, read_bytes
 
-__all__ = ["dumps_toml", "folder_state", "polygon_obj", "read_capture", "read_image", "read_rig", "rig_toml",
+__all__ = ["CAPTURE_FIELDS", "capture_toml", "dumps_toml", "folder_state", "read_capture_settings", "read_json", "polygon_obj", "read_capture", "read_image", "read_rig", "rig_toml",
            "whole_folder", "write_image", "write_ply"]
 
 _ID_KEY = b"curvedfold-capture"
@@ -138,7 +139,7 @@ def read_image(path: str | Path, *, kind: str, shape: tuple[int, int] | None = N
     if kind == "rgb":
         image = image[..., ::-1].copy()
     if kind == "depth" and (image.ndim != 2 or image.dtype != np.uint16):
-        raise SpecError(f"expected a 16-bit single-channel depth image (mm), got "
+        raise SpecError(f"expected a 16-bit single-channel depth image (docs/rgbd.md), got "
                         f"{image.dtype} with {1 if image.ndim == 2 else image.shape[2]} channel(s)",
                         source=source)
     if shape is not None and image.shape[:2] != tuple(shape):
@@ -148,19 +149,63 @@ def read_image(path: str | Path, *, kind: str, shape: tuple[int, int] | None = N
     return image, capture_id
 
 
-def read_capture(folder: str | Path, rig):
-    """``(rgb, depth, pattern dict or None, truth dict or None)`` of a capture folder."""
+#: the fields of a capture folder's capture.toml: name -> (type, default, what it says)
+CAPTURE_FIELDS = {
+    "depth_scale_mm": (float, None, "millimetres per unit of depth.png (1.0 for most SDKs, 0.2 for TUM)"),
+    "depth_frame": (str, "depth", '"depth" (raw, the depth camera\'s pixels) or "colour" (aligned to rgb.png)'),
+}
+
+
+def read_capture_settings(folder: str | Path) -> dict:
+    """The capture folder's ``capture.toml`` (:data:`CAPTURE_FIELDS`), ``{}`` when there is none."""
+    path = Path(folder) / "capture.toml"
+    if not path.exists():
+        return {}
+    source = str(path)
+    try:
+        data = tomllib.loads(read_bytes(path).decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+        raise SpecError(f"invalid TOML: {err}", source=source) from None
+    out = {}
+    for key, value in data.items():
+        if key not in CAPTURE_FIELDS:
+            raise SpecError(f"unknown field; expected one of {', '.join(CAPTURE_FIELDS)}", source=source, path=key)
+        if key == "depth_scale_mm":
+            out[key] = _number(source, key, value, positive=True)
+        elif value not in ("depth", "colour"):
+            raise SpecError(f'expected "depth" or "colour", got {value!r}', source=source, path=key)
+        else:
+            out[key] = value
+    return out
+
+
+def capture_toml(*, depth_scale_mm: float, depth_frame: str) -> str:
+    """A capture.toml saying the depth image's unit and frame."""
+    return ("# curvedfold capture: how to read depth.png (docs/rgbd.md)\n"
+            + dumps_toml({"depth_scale_mm": float(depth_scale_mm), "depth_frame": depth_frame}))
+
+
+def read_capture(folder: str | Path, rig, *, depth_frame: str = "depth"):
+    """``(rgb, depth, pattern dict or None, truth dict or None)`` of a capture folder; the
+    depth image must have the depth camera's size, or the colour camera's when
+    ``depth_frame`` is "colour" (aligned to the colour image)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise SpecError("expected a capture folder (rgb.png, depth.png)", source=str(folder))
     rgb, id_rgb = read_image(folder / "rgb.png", kind="rgb", shape=(rig.colour.height, rig.colour.width))
-    depth, id_depth = read_image(folder / "depth.png", kind="depth", shape=(rig.depth.height, rig.depth.width))
+    dcam = rig.colour if depth_frame == "colour" else rig.depth
+    depth, id_depth = read_image(folder / "depth.png", kind="depth", shape=(dcam.height, dcam.width))
     if id_rgb and id_depth and id_rgb != id_depth:
         raise SpecError(f"depth.png belongs to capture {id_depth!r}, rgb.png to {id_rgb!r}: "
                         "the colour and depth images must come from one capture", source=str(folder))
     pattern = _json(folder / "pattern.json") if (folder / "pattern.json").exists() else None
     truth = _json(folder / "truth.json") if (folder / "truth.json").exists() else None
     return rgb, depth, pattern, truth
+
+
+def read_json(path: str | Path):
+    """A JSON file's data; a one-line :class:`SpecError` naming the file when it cannot be read."""
+    return _json(Path(path))
 
 
 def _json(path: Path):
@@ -202,8 +247,11 @@ def _camera(source, name, table):
                   np.array(d))
 
 
-def read_rig(path: str | Path):
-    """The :class:`~curvedfold.rgbd.camera.Rig` of a camera TOML file."""
+def read_rig(path: str | Path, *, depth_required: bool = True):
+    """The :class:`~curvedfold.rgbd.camera.Rig` of a camera TOML file.
+
+    With ``depth_required=False`` (depth aligned to the colour image) a file with only a
+    ``[colour]`` table is a rig whose depth camera is the colour camera."""
     from ..rgbd.camera import Rig
 
     source = str(path)
@@ -212,6 +260,15 @@ def read_rig(path: str | Path):
         data = tomllib.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
         raise SpecError(f"invalid TOML: {err}", source=source) from None
+    unknown = sorted(set(data) - {"colour", "depth", "depth_to_colour"})
+    if unknown:
+        raise SpecError(f"unknown table [{unknown[0]}]; expected [colour], [depth], [depth_to_colour]",
+                        source=source, path=unknown[0])
+    if not depth_required and "depth" not in data and "depth_to_colour" not in data:
+        if "colour" not in data:
+            raise SpecError("missing table [colour]", source=source, path="colour")
+        colour = _camera(source, "colour", data["colour"])
+        return Rig(colour, colour, np.eye(3), np.zeros(3))
     for name in ("colour", "depth", "depth_to_colour"):
         if name not in data:
             raise SpecError(f"missing table [{name}]", source=source, path=name)

@@ -12,6 +12,7 @@ detect         dots per colour, 3 x 3 windows, outliers, growing (5.1.3)
 cloud          registration, sheet coordinates, surface clouds, dots in 3D (5.1.4)
 ruled          rulings and polygon model of one surface (5.1.4, Perriollat-Bartoli)
 fit            a FoldModel's control values and pose fitted to a capture (10.2)
+quality        per-stage quality figures, outlier dots, thresholds (docs/rgbd.md)
 reconstruct    the stages above for one capture
 =============  ======================================================================
 

@@ -1,6 +1,8 @@
 """Finding and naming the dots of the pattern in a colour image (thesis 5.1.3).
 
-1. Blobs per colour: the channel's excess over the larger of the other two
+1. Blobs per colour: after a local contrast normalisation (the paper around each pixel
+   brought to one white, so that dim light does not sink the dots below the thresholds),
+   the channel's excess over the larger of the other two
    (printed red, green and blue stand out; white paper, grey creases and a dark
    background do not) is binarised at several thresholds; connected components in
    an area range and compact enough are kept; the components of one dot at several
@@ -87,9 +89,27 @@ class Identified:
         return g
 
 
+def normalised(img: np.ndarray, *, white: float = 230.0, radius_px: int = 25, max_gain: float = 4.0) -> np.ndarray:
+    """Local contrast normalisation: each pixel scaled so that the paper around it (the
+    brightest channel's local maximum within ``radius_px``, smoothed) is ``white``, by at
+    most ``max_gain`` (a dark background stays dark): dim or unevenly lit captures then
+    meet the same thresholds as bright ones."""
+    import cv2
+
+    bright = img.max(axis=2)
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius_px + 1, 2 * radius_px + 1))
+    local = cv2.dilate(bright, k)
+    local = cv2.GaussianBlur(local, (0, 0), radius_px / 2)
+    gain = np.clip(white / np.maximum(local, 1.0), 1.0, max_gain)
+    return img * gain[..., None]
+
+
 def detect_blobs(rgb: np.ndarray, *, thresholds=(28.0, 45.0, 70.0), area=(6, 4000),
-                 min_fill: float = 0.45, max_elongation: float = 3.0) -> Blobs:
+                 min_fill: float = 0.45, max_elongation: float = 3.0, normalise: bool = True) -> Blobs:
     """Coloured dots in an RGB image ``(H, W, 3) uint8``.
+
+    ``normalise``: first scale the image by :func:`normalised` (local contrast), so that the
+    colour-excess thresholds hold in dim light too.
 
     ``area`` is the accepted range of a component's pixel count; ``min_fill`` the least
     ratio of its area to its bounding box's (a disc fills 0.785, a thin line far less);
@@ -100,6 +120,8 @@ def detect_blobs(rgb: np.ndarray, *, thresholds=(28.0, 45.0, 70.0), area=(6, 400
     import cv2
 
     img = np.asarray(rgb, dtype=np.float32)
+    if normalise:
+        img = normalised(img)
     found = []
     lowest = min(thresholds)
     for c in range(3):

@@ -28,7 +28,7 @@ this is what the thesis's chapter 5 lacked.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -40,7 +40,19 @@ from ..model import FoldModel
 from .camera import rotation_from_vector, rotation_vector
 from .locate import on_mesh
 
-__all__ = ["FitResult", "fit_model", "free_fields", "kabsch"]
+__all__ = ["FitResult", "check_fittable", "fit_model", "free_fields", "kabsch"]
+
+
+def check_fittable(model) -> tuple[str, ...]:
+    """The free fields of a model a fit can take; :class:`GeometryError` naming the field
+    when it cannot (added creases, a motion frame, a crease mode that moves the printed
+    crease). Cheap: call it before any work on a capture."""
+    if not isinstance(model, FoldModel) or len(model.creases) != 1:
+        raise GeometryError("a fit needs a model with one crease (no added creases)", field="crease")
+    crease = model.creases[0]
+    if crease.mode == "frames":
+        raise GeometryError("fit a design, not a motion frame", field="crease")
+    return free_fields(crease)
 
 @dataclass(frozen=True, eq=False)
 class FitResult:
@@ -53,9 +65,11 @@ class FitResult:
     cloud_rms: float
     evaluations: int
     controls: dict
+    alpha_se_deg: np.ndarray = field(default_factory=lambda: np.zeros(0))  #: alpha's standard error inside the sheet
 
     def to_dict(self) -> dict:
         return {"dot_rms_mm": self.dot_rms, "cloud_rms_mm": self.cloud_rms, "evaluations": self.evaluations,
+                "alpha_se_deg": np.asarray(self.alpha_se_deg).round(4).tolist(),
                 "controls": {k: np.asarray(v).round(8).tolist() for k, v in self.controls.items()},
                 "pose": {"rotation": self.R.round(10).tolist(), "translation_mm": self.t.round(6).tolist()}}
 
@@ -100,13 +114,9 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
     colour camera; likewise the cloud points. Raises :class:`GeometryError` for a model
     with added creases, a crease mode that moves the printed crease, or fewer than 3 dots.
     """
-    if not isinstance(model, FoldModel) or len(model.creases) != 1:
-        raise GeometryError("a fit needs a model with one crease (no added creases)", field="crease")
+    fields = check_fittable(model)
     crease = model.creases[0]
     base = crease.base if crease.mode == "rectified" else crease
-    if crease.mode == "frames":
-        raise GeometryError("fit a design, not a motion frame", field="crease")
-    fields = free_fields(crease)
     ok = np.all(np.isfinite(dot_xyz), axis=1)
     dot_uv, dot_xyz = np.asarray(dot_uv)[ok], np.asarray(dot_xyz)[ok]
     if len(dot_uv) < 3:
@@ -164,4 +174,32 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
     controls = dict(zip(fields, values[:len(fields)]))
     if rulings:
         controls["alpha_mid"] = float(values[-1][0])
-    return FitResult(fitted, R, t, dot_rms, cloud_rms, evaluations, controls)
+    alpha_se = _alpha_errors(model, crease, fields, sizes, rulings, sol, n_ctrl, fitted)
+    return FitResult(fitted, R, t, dot_rms, cloud_rms, evaluations, controls, alpha_se)
+
+
+def _alpha_errors(model, crease, fields, sizes, rulings, sol, n_ctrl, fitted) -> np.ndarray:
+    """Standard error (deg) of the fitted alpha at each crease vertex inside the sheet: the
+    Gauss-Newton covariance of the control values (from the Jacobian at the solution, scaled
+    by the reduced chi-square when that exceeds 1) carried to alpha along the crease by its
+    derivative (finite differences)."""
+    J = np.asarray(sol.jac, dtype=float)
+    m, n = J.shape
+    chi2 = float(np.sum(sol.fun ** 2)) / max(m - n, 1)
+    cov = (np.linalg.pinv(J.T @ J) * max(chi2, 1.0))[:n_ctrl, :n_ctrl]
+    base = fitted.creases[0].params["alpha"]
+    x = sol.x[:n_ctrl]
+    step = np.where(np.concatenate([np.full(s, f.startswith(("alpha", "beta"))) for f, s in zip(fields, sizes)]
+                                   + ([np.array([True])] if rulings else [])), 1e-4, 1e-7)
+    D = np.zeros((len(base), n_ctrl))
+    for i in range(n_ctrl):
+        xi = x.copy()
+        xi[i] += step[i]
+        try:
+            alpha = _build(model, crease, fields, _split(xi, sizes, rulings)).creases[0].params["alpha"]
+        except (GeometryError, ValueError):
+            return np.full(len(base), np.inf)
+        D[:, i] = (alpha - base) / step[i]
+    se = np.sqrt(np.clip(np.einsum("ij,jk,ik->i", D, cov, D), 0, None))
+    inside = model.paper.contains(fitted.creases[0].X2d)
+    return np.degrees(se[inside])

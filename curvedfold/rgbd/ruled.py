@@ -16,8 +16,11 @@ least-squares coefficient over the whole band, sees the direction to first order
 where the straightness of a thin line would see it only to second. From each
 boundary sample the candidates are taken in order of direction; where ``d`` changes
 sign smoothly and significantly, and the bending along (``f``) is small there (the
-twist vanishes across the rulings too), the ruling's direction is interpolated, with
-the standard error ``se(d) / |dd/dtheta|``. Directions less precise than a bound are
+twist vanishes across the rulings too: there the bending along, ``f``, must stay under half the
+bending across, ``e``), the ruling's direction is interpolated, with
+the bound ``3 se(d) / |dd/dtheta|`` on its error (three standard errors of the crossing;
+``benchmarks/rgbd_accuracy.py`` prints every ruling's true error beside it on synthetic
+captures with known rulings, see docs/rgbd.md). Directions less precise than a bound are
 not kept (where the surface is too flat for the noise, no direction stands out); a
 ruling crossing a more precise one, or ending within ``min_gap`` of both ends of one,
 is dropped, and so is one that no neighbour confirms (within 40 mm, turned by at most
@@ -40,7 +43,7 @@ __all__ = ["EstimatedRulings", "estimate_rulings"]
 @dataclass(frozen=True, eq=False)
 class EstimatedRulings:
     """Rulings of one surface on the sheet: ``segments (m, 2, 2)`` mm, ``error_deg (m,)``
-    (the direction's standard error),
+    (a bound on the direction's error: three standard errors),
     ``coverage (m,)`` and ``points (m,)`` in their bands; and the polygon model: one
     ``(polygon (k, 2) on the sheet, its 3D vertices (k, 3), points in the face)`` per face."""
 
@@ -99,7 +102,8 @@ def _expansion(c, s_, j, k, exps):
 def _band_twists(uv, points, p, t, L, band, offset):
     """The fit of the module docstring in the band of each segment ``p + s t_b``, ``0 <= s <= L_b``
     (``t (B, 2)`` unit directions, ``L (B,)`` mm): twist ``d``, its standard error, the
-    coverage of the band, its point count and the bending along ``f``, each ``(B,)``.
+    coverage of the band, its point count, the bending along ``f`` and across ``e`` (the
+    ``y^2`` coefficient), each ``(B,)``.
 
     All bands at once from masked sums: the least-squares normal equations of the fit,
     the band's mean and scatter (its plane) and the heights' sum of squares are sums over
@@ -138,6 +142,7 @@ def _band_twists(uv, points, p, t, L, band, offset):
     twist = np.full(B, np.nan)
     se = np.full(B, np.inf)
     bend = np.full(B, np.nan)
+    across = np.full(B, np.nan)
     coverage = _coverage(M, S, Y, Lu)
     ok = count > len(_BASIS) + 3
     ok &= count >= 30
@@ -163,7 +168,8 @@ def _band_twists(uv, points, p, t, L, band, offset):
         twist[k] = coef[full, 3] / _UNIT ** 2
         se[k] = np.sqrt(inv[full, 3, 3] * sigma2[full]) / _UNIT ** 2
         bend[k] = coef[full, 5] / _UNIT ** 2
-    return twist, se, coverage, count, bend
+        across[k] = coef[full, 4] / _UNIT ** 2
+    return twist, se, coverage, count, bend, across
 
 
 def _coverage(M, S, Y, Lu):
@@ -178,16 +184,16 @@ def _coverage(M, S, Y, Lu):
 
 
 def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: float = 6.0,
-                     band: float = 36.0, min_length: float = 25.0, max_error_deg: float = 1.0,
+                     band: float = 36.0, min_length: float = 25.0, max_error_deg: float = 4.0,
                      min_coverage: float = 0.8, min_gap: float = 8.0) -> EstimatedRulings:
     """Rulings and polygon model of the surface ``region`` (a shapely polygon on the sheet)
     from its cloud: sheet positions ``uv (n, 2)`` and 3D points ``(n, 3)``.
 
     From each boundary sample, the twist of the candidates to the other samples, in
     order of direction, changes sign where the ruling is; the ruling's direction is
-    interpolated there and its standard error is ``se(d) / |dd/dtheta|``. Rulings whose
-    error exceeds ``max_error_deg`` (where the surface is too flat for the noise to
-    tell directions apart) are not kept.
+    interpolated there and its error bound is ``3 se(d) / |dd/dtheta|``. Rulings whose
+    bound exceeds ``max_error_deg`` (where the surface is too flat for the noise to
+    tell directions apart) are refused.
     """
     import shapely
 
@@ -210,7 +216,7 @@ def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: flo
         theta = np.arctan2(d[idx, 1], d[idx, 0])
         order = np.argsort(theta)
         idx, theta = idx[order], theta[order]
-        tw, se, cov, counts, bend = _band_twists(uv, centred, p, d[idx] / length[idx, None], length[idx],
+        tw, se, cov, counts, bend, across = _band_twists(uv, centred, p, d[idx] / length[idx, None], length[idx],
                                                  band, offset)
         good = np.isfinite(tw) & (cov >= min_coverage)
         for k in range(len(idx) - 1):
@@ -236,7 +242,13 @@ def estimate_rulings(region, uv: np.ndarray, points: np.ndarray, *, spacing: flo
             # twist also vanishes across the rulings; there the bending along is largest
             if abs(np.interp(th, theta[w], bend[w])) > 0.2 * np.nanmax(np.abs(bend[good])):
                 continue
-            error = float(np.sqrt(np.mean(se[w] ** 2) / len(w) * 3)) / abs(slope)
+            # ... and it is the ruling's zero, not the one across the rulings: along a direction
+            # delta off the ruling the bending is kappa/2 sin^2 delta, across it kappa/2 cos^2 delta
+            if abs(np.interp(th, theta[w], bend[w])) >= 0.5 * abs(np.interp(th, theta[w], across[w])):
+                continue
+            # a bound, not a standard error: three standard errors of the crossing. The neighbouring
+            # candidates share most of their points, so their errors are not averaged down
+            error = 3 * float(np.sqrt(np.mean(se[w] ** 2))) / abs(slope)
             if np.degrees(error) > max_error_deg:
                 continue
             q = _exit(grown, p, th)

@@ -38,6 +38,9 @@ class Settings:
     tilt_deg: float = 20.0             #: view direction from the sheet's mean normal
     azimuth_deg: float = 30.0          #: around the mean normal
     seed: int = 0
+    light: float = 1.0                 #: brightness of the light (0.3: a dim room)
+    depth_scale_mm: float = 1.0        #: mm per unit of the depth image (0.2: TUM's 5000 per metre)
+    depth_frame: str = "depth"         #: "depth" (the depth camera's image) or "colour" (aligned)
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,7 +121,7 @@ def render_colour(mesh, texture_image, to_pixel, camera: Camera, pose, settings:
     cos = hits.cos_incidence.ravel()[hit]
     colour = np.zeros((tri.size, 3))
     colour[:] = 25.0  # the background: a dark table
-    colour[hit] = _shade(texture_image, to_pixel, uv, cos, cos > 0)
+    colour[hit] = _shade(texture_image, to_pixel, uv, cos, cos > 0) * settings.light
     image = colour.reshape(camera.height, camera.width, s * s, 3).mean(axis=2)
     if settings.blur_px > 0:
         image = cv2.GaussianBlur(image, (0, 0), settings.blur_px)
@@ -127,12 +130,12 @@ def render_colour(mesh, texture_image, to_pixel, camera: Camera, pose, settings:
 
 
 def render_depth(mesh, camera: Camera, pose, settings: Settings, rng) -> np.ndarray:
-    """The depth image ``(h, w) uint16``: z in mm, 0 where missing."""
+    """The depth image ``(h, w) uint16``: z in units of ``settings.depth_scale_mm``, 0 where missing."""
     rays = pixel_rays(camera)[:, :, 0]
     hits = cast(_camera_triangles(mesh, pose), rays, cells=cells_for(camera))
     z = hits.depth
     ok = (hits.triangle >= 0) & (np.abs(hits.cos_incidence) >= np.cos(np.radians(settings.max_incidence_deg)))
-    z = z + rng.normal(0.0, settings.depth_noise_mm, z.shape)
+    z = (z + rng.normal(0.0, settings.depth_noise_mm, z.shape)) / settings.depth_scale_mm
     z = np.where(ok & (z > 0), np.rint(z), 0)
     return np.clip(z, 0, 65535).astype(np.uint16)
 
@@ -187,8 +190,12 @@ def capture(model, pattern: DotPattern, rig: Rig, *, mesh=None, pose=None,
     pose = default_pose(mesh, rig.colour, settings) if pose is None else pose
     image, to_pixel = texture(pattern, mesh, model.paper)
     rgb = render_colour(mesh, image, to_pixel, rig.colour, pose, settings, rng)
-    dpose = depth_pose(rig, pose)
-    depth = render_depth(mesh, rig.depth, dpose, settings, rng)
+    if settings.depth_frame == "colour":  # what the SDKs' "aligned to colour" streams give
+        dpose = pose
+        depth = render_depth(mesh, rig.colour, pose, settings, rng)
+    else:
+        dpose = depth_pose(rig, pose)
+        depth = render_depth(mesh, rig.depth, dpose, settings, rng)
     truth = {"colour_pose": {"rotation": pose[0].tolist(), "translation_mm": pose[1].tolist()},
              "depth_pose": {"rotation": dpose[0].tolist(), "translation_mm": dpose[1].tolist()},
              "dots": dot_truth(mesh, pattern, rig, pose),
