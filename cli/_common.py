@@ -47,16 +47,22 @@ def fail_input(message: str) -> None:
 
 
 @contextmanager
-def library_errors():
+def library_errors(source=None):
     """Turn library errors into one-line messages: SpecError and OutputError (bad input, an
     output that cannot be written where asked) exit 2, others (a design that cannot be
-    built) exit 1."""
+    built) exit 1. ``source``, the spec file, starts a message that does not name it."""
+    def named(err):
+        text = str(err)
+        return text if source is None or text.startswith(str(source)) else f"{source}: {text}"
+
     try:
         yield
-    except (SpecError, OutputError) as err:
+    except SpecError as err:
+        raise BadInput(str(err)) from None
+    except OutputError as err:
         raise BadInput(str(err)) from None
     except CurvedFoldError as err:
-        raise click.ClickException(str(err)) from None
+        raise click.ClickException(named(err)) from None
 
 
 def require_opencv() -> None:
@@ -100,7 +106,7 @@ def load(path: Path, method: str | None = None):
 def model_of(spec):
     """The spec's model, built; an added crease's optimisation shows its evaluations on a
     terminal; errors as one line (exit 2 naming the field, 1 for a design that fails)."""
-    with library_errors(), optimisation_progress(Path(spec.source)) as hook:
+    with library_errors(spec.source), optimisation_progress(Path(spec.source)) as hook:
         return spec.model(progress=hook)
 
 

@@ -28,7 +28,7 @@ def build_one(path: Path, out_dir: Path, formats: list[str], overwrite: bool, me
     check_targets(targets + outputs(out_dir, model.name, [MOTION_OUTPUTS[f] for f in motion_formats
                                                           if spec.motion is not None], source=path),
                   overwrite)
-    with library_errors():
+    with library_errors(path):
         report = model.report(collisions=True)
         blobs = [print_pattern(model) if style == "print" and format_for(t) == "svg" else
                  to_bytes(model, format_for(t), min_edge_mm=min_edge) for t in targets]

@@ -34,7 +34,7 @@ def command(specs, as_json, junit, method):
             cases.append(case)
             try:
                 spec = load_spec_file(path, method)
-                with library_errors():
+                with library_errors(path):
                     model = model_of(spec)
                     motion = spec.fold_motion() if spec.motion is not None else None
                     with progress(range(motion.n_frames if motion else 0), "motion frames") as frames:

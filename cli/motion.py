@@ -110,7 +110,7 @@ def command(spec, out_dir, frames, to, alpha_max_deg, formats, overwrite, method
     on bad input."""
     parsed = load_spec_file(spec, method)
     model_of(parsed)  # built first: an added crease's optimisation shows its progress
-    with library_errors():
+    with library_errors(spec):
         motion = parsed.fold_motion(frames=frames, to=to,
                                     alpha_max=None if alpha_max_deg is None else math.radians(alpha_max_deg))
     targets, bad = write_motion(motion, out_dir, formats, overwrite, min_edge=min_edge)
