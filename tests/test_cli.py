@@ -28,7 +28,7 @@ def no_traceback(result):
     assert result.exception is None or isinstance(result.exception, SystemExit)
 
 
-@pytest.mark.parametrize("args", [[], ["build"], ["check"], ["example"], ["study"]])
+@pytest.mark.parametrize("args", [[], ["build"], ["check"], ["example"], ["study"], ["render"], ["view"]])
 def test_help_on_every_command(runner, args):
     result = runner.invoke(main, args + ["--help"])
     assert result.exit_code == 0 and "Usage:" in result.output
