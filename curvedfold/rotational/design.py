@@ -152,6 +152,14 @@ class RotationalDesign:
                            start=(self.inner_radius - 2.0, 0.0), heading=self.heading)
         return FoldModel(self.paper, (c,), name=self.name)
 
+    def segments(self, alpha: np.ndarray, tau: np.ndarray, samples: int | None = None):
+        """Segment 0 in several shapes at once: a FoldModel with a leading batch axis over the
+        rows of ``alpha`` and ``tau`` (B, control values)."""
+        c = Crease.from_2d(k2d=np.broadcast_to(self.k2d, (len(alpha), len(self.k2d))), alpha=alpha, tau=tau,
+                           length=self.crease_length, samples=samples or self.samples,
+                           start=(self.inner_radius - 2.0, 0.0), heading=self.heading)
+        return FoldModel(self.paper, (c,), name=self.name)
+
     # -- boundaries, pose, gap ---------------------------------------------------------------
     def boundary_vertices(self, mesh) -> tuple[np.ndarray, np.ndarray]:
         """Mesh vertex indices on segment 0's right and left boundary creases, from the

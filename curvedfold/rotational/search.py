@@ -73,15 +73,47 @@ def optimise_state(design: RotationalDesign, start: State, *, samples: int | Non
     ref = 50
     a0 = np.degrees(start.alpha)
 
-    def residuals(x):
-        count[0] += 1
+    def extra(x):
+        alpha = np.degrees(x[:m])
+        return np.r_[anchor * (alpha - a0), smooth * np.diff(alpha), smooth * 1e3 * np.diff(x[m:2 * m])]
+
+    def gap_of(x):
         state = State(x[:m], x[m:2 * m], x[2 * m:])
         try:
-            d = design.gap(design.segment(state, samples).mesh(), state.pose, count=ref)
+            mesh = design.segment(state, samples).mesh()
         except GeometryError:
-            d = np.full(ref, 1e3)
-        alpha = np.degrees(x[:m])
-        return np.r_[d, anchor * (alpha - a0), smooth * np.diff(alpha), smooth * 1e3 * np.diff(x[m:2 * m])]
+            return None, np.full(ref, 1e3)
+        return mesh, design.gap(mesh, state.pose, count=ref)
+
+    def residuals(x):
+        count[0] += 1
+        return np.r_[gap_of(x)[1], extra(x)]
+
+    def jacobian(x):
+        """Forward differences with scipy's steps (relative ``diff_step``), the 2m shapes
+        built as one batch of segments and the 4 poses placed on one mesh."""
+        count[0] += len(x)
+        sign = np.where(x >= 0, 1.0, -1.0)
+        h = 1e-6 * sign * np.abs(x)
+        h = np.where((x + h) - x == 0, np.sqrt(np.finfo(float).eps) * sign * np.maximum(1.0, np.abs(x)), h)
+        steps = x + np.diag(h)
+        dx = np.diag(steps) - x
+        mesh, d0 = gap_of(x)
+        rows = []
+        shapes = steps[:2 * m]
+        try:
+            batch = design.segments(shapes[:, :m], shapes[:, m:2 * m], samples)
+            meshes = batch.strips.meshes()
+            rows += [design.gap(mk, x[2 * m:], count=ref) for mk in meshes]
+        except GeometryError:
+            rows += [gap_of(xk)[1] for xk in shapes]
+        if mesh is not None:
+            rows += list(design.gaps(mesh, steps[2 * m:, 2 * m:], count=ref))
+        else:
+            rows += [np.full(ref, 1e3)] * (len(x) - 2 * m)
+        f0 = np.r_[d0, extra(x)]
+        values = np.stack([np.r_[r, extra(xk)] for r, xk in zip(rows, steps)])
+        return ((values - f0) / dx[:, None]).T
 
     lo = np.r_[np.full(m, math.radians(0.2)), np.full(m, -tau_max), np.full(2, -math.pi),
                np.full(2, -design.radius)]
@@ -90,7 +122,7 @@ def optimise_state(design: RotationalDesign, start: State, *, samples: int | Non
     x0 = np.clip(start.vector, lo + 1e-12, hi - 1e-12)
     start = State(x0[:m], x0[m:2 * m], x0[2 * m:])
     before, _, crossed0 = check_state(design, start, samples=samples)
-    res = least_squares(residuals, x0, diff_step=1e-6, method="lm", max_nfev=max_evaluations)
+    res = least_squares(residuals, x0, jac=jacobian, method="lm", max_nfev=max_evaluations)
     x = res.x
     for _ in range(12):
         state = State(x[:m], x[m:2 * m], x[2 * m:])
