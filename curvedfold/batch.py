@@ -73,7 +73,7 @@ def build_job(spec: str | dict, out_dir: str | None, formats: Sequence[str] = ()
     it). Never raises for a bad design: the row says what went wrong. A design whose
     outputs are up to date is not written again, but is judged all the same.
     """
-    from .exchange import format_for, to_bytes, up_to_date, write_atomic
+    from .exchange import up_to_date, write_outputs
     from .spec import check_name, read_spec, spec_from_dict
 
     t0 = time.perf_counter()
@@ -91,10 +91,7 @@ def build_job(spec: str | dict, out_dir: str | None, formats: Sequence[str] = ()
         targets = _targets(Path(out_dir), parsed.name, formats) if out_dir else []
         fresh = bool(targets) and not overwrite and isinstance(spec, str) and up_to_date(targets, spec)
         if targets and not fresh:
-            model = parsed.model()
-            blobs = [to_bytes(model, format_for(t)) for t in targets]
-            for t, blob in zip(targets, blobs):
-                write_atomic(t, blob)
+            write_outputs(parsed.model(), targets)
     except CurvedFoldError as err:
         result = err
     return summary_row(design, result, source=source, seconds=time.perf_counter() - t0, skipped=fresh)

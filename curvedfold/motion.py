@@ -173,12 +173,12 @@ def _flat_limit(crease) -> tuple[np.ndarray, np.ndarray]:
 def fold_motion(model, *, frames: int = 20, to: str = "flat", alpha_max: float = np.radians(89.0)):
     """The motion of ``model`` from its design (frame 0) to flat or towards ``alpha_max``."""
     if int(frames) != frames or frames < 2:
-        raise GeometryError(f"expected at least 2 frames, got {frames}", field="motion.frames")
+        raise GeometryError(f"expected at least 2 frames, got {frames}", field="frames")
     if to not in ("flat", "folded"):
-        raise GeometryError(f"expected 'flat' or 'folded', got {to!r}", field="motion.to")
+        raise GeometryError(f"expected 'flat' or 'folded', got {to!r}", field="to")
     if not (0.0 < alpha_max < np.pi / 2):
         raise GeometryError(f"expected 0 < alpha_max < 90 degrees, got {np.degrees(alpha_max):.6g}",
-                            field="motion.alpha_max_deg")
+                            field="alpha_max")
     crease = model.crease
     if model.batch_shape:
         raise GeometryError("a motion needs one design, got a batch", field="crease")

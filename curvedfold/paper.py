@@ -28,7 +28,7 @@ class Paper:
         """The sheet [0, width] x [0, height]."""
         if not (width > 0 and height > 0):
             raise GeometryError(f"expected positive width and height, got {width} x {height}",
-                                field="paper")
+                                field="width" if not width > 0 else "height")
         return cls.polygon([[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]])
 
     @classmethod
@@ -43,23 +43,23 @@ class Paper:
         pts = np.array(points, dtype=float)
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise GeometryError(f"expected a list of [x, y] points, got shape {pts.shape}",
-                                field="paper.polygon")
+                                field="points")
         if not np.all(np.isfinite(pts)):
-            raise GeometryError("expected finite coordinates", field="paper.polygon")
+            raise GeometryError("expected finite coordinates", field="points")
         if len(pts) > 1 and np.allclose(pts[0], pts[-1]):
             pts = pts[:-1]
         keep = np.r_[True, np.any(np.abs(np.diff(pts, axis=0)) > 0, axis=1)]
         pts = pts[keep]
         if len(pts) < 3:
             raise GeometryError(f"expected at least 3 distinct vertices, got {len(pts)}",
-                                field="paper.polygon")
+                                field="points")
         ring = shapely.LinearRing(pts)
         if not ring.is_simple:
             raise GeometryError("the outline crosses itself (expected a simple polygon)",
-                                field="paper.polygon")
+                                field="points")
         area = 0.5 * np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - np.roll(pts[:, 0], -1) * pts[:, 1])
         if abs(area) < 1e-12:
-            raise GeometryError("the outline has zero area", field="paper.polygon")
+            raise GeometryError("the outline has zero area", field="points")
         if area < 0:
             pts = pts[::-1].copy()
         pts.setflags(write=False)

@@ -635,7 +635,14 @@ class Spec:
         samples = max(c.samples for c in self.creases)
         check_frames(settings["frames"], samples, source=self.source,
                      path="frames" if overrides.get("frames") is not None else "motion.frames")
-        return self.model(progress=progress).motion(**settings)
+        model = self.model(progress=progress)
+        try:
+            return model.motion(**settings)
+        except GeometryError as err:
+            if err.field not in ("frames", "to", "alpha_max"):
+                raise
+            raise SpecError(err.detail, source=self.source,
+                            path=f"motion.{spec_name(err.field, within='motion')}") from err
 
 
 def _too_deep(data: Any, limit: int = MAX_DEPTH) -> bool:

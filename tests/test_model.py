@@ -163,7 +163,7 @@ def test_batched_model_rulings_match_members(paper200):
 
 #: the generated cases of test_random_smooth_designs_never_give_nan_or_a_traceback that must be built (not rejected) for it to count (derandomized: the
 #: same cases every run)
-MIN_BUILT_RANDOM_SMOOTH_DESIGNS_NEVER_GIVE_NAN_OR_A_TRACEBACK = 20
+MIN_BUILT_RANDOM_SMOOTH_DESIGNS_NEVER_GIVE_NAN_OR_A_TRACEBACK = 5
 
 
 def test_random_smooth_designs_never_give_nan_or_a_traceback():

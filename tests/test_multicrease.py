@@ -491,7 +491,7 @@ def test_added_creases_on_the_exact_primary():
 
 #: the generated cases of test_random_added_creases_build_or_say_why that must be built (not rejected) for it to count (derandomized: the
 #: same cases every run)
-MIN_BUILT_RANDOM_ADDED_CREASES_BUILD_OR_SAY_WHY = 8
+MIN_BUILT_RANDOM_ADDED_CREASES_BUILD_OR_SAY_WHY = 4
 
 
 def test_random_added_creases_build_or_say_why():

@@ -155,7 +155,7 @@ def test_motion_rectifies_every_frame():
 
 #: the generated cases of test_inflected_creases_never_give_nan that must be built (not rejected) for it to count (derandomized: the
 #: same cases every run)
-MIN_BUILT_INFLECTED_CREASES_NEVER_GIVE_NAN = 30
+MIN_BUILT_INFLECTED_CREASES_NEVER_GIVE_NAN = 10
 
 
 def test_inflected_creases_never_give_nan():

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..errors import ExportError, OutputError, SpecError
 
-__all__ = ["export", "to_bytes", "FORMATS", "format_for", "output_path", "make_folder", "write_atomic"]
+__all__ = ["export", "to_bytes", "write_outputs", "FORMATS", "format_for", "output_path", "make_folder", "write_atomic"]
 
 #: extension -> module name
 FORMATS = {".obj": "obj", ".glb": "gltf", ".svg": "svg", ".fold": "fold", ".json": "report",
@@ -121,6 +121,15 @@ def remove_partial_files(folder: str | Path) -> list[Path]:
         except OSError:
             pass
     return removed
+
+
+def write_outputs(obj, targets) -> list[Path]:
+    """Write ``obj`` to every path of ``targets`` in the format its extension names: every
+    output is made before any is written, each written whole (:func:`write_atomic`)."""
+    blobs = [to_bytes(obj, format_for(t)) for t in targets]
+    for t, blob in zip(targets, blobs):
+        write_atomic(t, blob)
+    return [Path(t) for t in targets]
 
 
 def up_to_date(targets, source: str | Path) -> bool:

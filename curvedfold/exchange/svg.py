@@ -406,10 +406,10 @@ def with_dots(model, pattern) -> bytes:
     """The crease pattern with the dot pattern printed over it (thesis 5.1.3, figure 5-1 (b)).
 
     Dots outside the outline are left out; colours are the printed ones of
-    :data:`curvedfold.rgbd.pattern.PRINT_RGB`. The drawing is at scale (mm), to be printed
+    :data:`curvedfold.palette.PRINT_RGB`. The drawing is at scale (mm), to be printed
     at 100 %.
     """
-    from ..rgbd.pattern import PRINT_RGB
+    from ..palette import PRINT_RGB
 
     mesh = finite_mesh(model)
     xmin, ymin, xmax, ymax = model.paper.bounds

@@ -15,14 +15,9 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import GeometryError
+from ..palette import COLOUR_NAMES, CREASE_RGB, PAPER_RGB, PRINT_RGB
 
-__all__ = ["DotPattern", "COLOUR_NAMES", "PRINT_RGB", "window_codes", "texture"]
-
-COLOUR_NAMES = ("red", "green", "blue")
-#: printed colours, 8-bit RGB, and the paper's white
-PRINT_RGB = np.array([[205, 35, 40], [35, 165, 70], [35, 70, 200]], dtype=float)
-PAPER_RGB = np.array([238.0, 236.0, 230.0])
-CREASE_RGB = np.array([90.0, 90.0, 90.0])
+__all__ = ["DotPattern", "COLOUR_NAMES", "PRINT_RGB", "PAPER_RGB", "CREASE_RGB", "window_codes", "texture"]
 
 
 def window_codes(colours: np.ndarray) -> np.ndarray:
