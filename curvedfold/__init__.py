@@ -15,11 +15,11 @@ Notation (thesis symbols; lengths mm, curvature and torsion 1/mm, radians):
 ===========  =================================================================
 ``s``        arc length along the crease, (..., N)
 ``k2d``      signed 2D curvature; > 0 turning clockwise seen from the top
-``k``        signed curvature of the 3D crease, ``k2d = k cos(alpha)`` (2.7)
+``k``        signed curvature of the 3D crease, ``k2d = k cos(alpha)``, Eq. (2.7)
 ``tau``      torsion of the 3D crease (mountain form)
 ``alpha``    folding angle, in (0, pi/2); the dihedral angle is ``pi - 2 alpha``
 ``dalpha``   ``d alpha / ds``
-``beta_L``,  ruling angles from T in the 2D pattern, in (0, pi) (2.8, 2.9)
+``beta_L``,  ruling angles from T in the 2D pattern, in (0, pi), Eqs. (2.8), (2.9)
 ``beta_R``
 ``T, N, B``  top-side Frenet frame: N to the right of T seen from the top,
              ``B = T x N`` to the back of the sheet (-z when flat)
@@ -29,6 +29,17 @@ Notation (thesis symbols; lengths mm, curvature and torsion 1/mm, radians):
 Conventions: the sheet lies in z = 0 seen from the top; ``alpha > 0`` folds both
 sides towards B, so the crease is a mountain seen from the front; a valley is
 the mirror image through z = 0 (its 3D torsion is ``-tau``).
+
+Layout (docs/architecture.md): the core of one crease (``geometry`` with the one
+rotation kernel and the one rigid fit, ``segments``, ``crease``, ``rulings``,
+``paper``, ``strips``, ``mesh``, ``developability`` with the one Cost_A kernel and
+the report model, ``model``, ``motion``, ``exact``, ``rectify``, ``collision``);
+the chapters as subpackages (``multicrease`` for chapter 8: bspline, design,
+geometry, costs, assembly, optimise, sheet, report, motion; ``rotational`` for
+chapter 9: gap, state, design, search, motion; ``rgbd`` for chapter 5); the
+declared contracts of models and motions (``contracts``); ``spec`` and
+``exchange``, the only code that touches files; the CLI (``curvedfold.cli``).
+Every thesis equation used and its function: docs/equations.md.
 """
 
 __version__ = "0.1.0"
