@@ -235,15 +235,29 @@ def compare(answer: dict, fold_path: Path, file_path: Path | None = None) -> dic
 
     if file_path.suffix == ".fold":
         match = np.arange(len(p2))
-    else:  # SVG: the page's y axis points down, 10 user units per mm
-        guess = _similarity_2d(orig, p2)  # a first map, then nearest vertices
-        flat = orig @ guess[:3, :3].T + guess[:3, 3]
-        match = cKDTree(p2).query(flat[:, :2])[1]
+    else:  # SVG: another vertex order; the page's axes, scaled by the app: by bounding boxes
+        tree = cKDTree(p2)
+        flat_axis = int(np.argmin(np.ptp(orig, axis=0)))
+        i, j = [k for k in range(3) if k != flat_axis]
+        best = None
+        for u, w in ((i, j), (j, i)):
+            for su in (1, -1):
+                for sw in (1, -1):
+                    q = np.c_[su * orig[:, u], sw * orig[:, w]]
+                    q = (q - q.min(0)) / np.ptp(q, axis=0) * np.ptp(p2, axis=0) + p2.min(0)
+                    d, idx = tree.query(q)
+                    if best is None or d.mean() < best[0]:
+                        best = (d.mean(), idx)
+        match = best[1]
     m = _similarity_2d(orig, p2[match])
     flat = orig @ m[:3, :3].T + m[:3, 3]
     out["flat_match_mm"] = float(np.abs(flat[:, :2] - p2[match]).max())
     out["scale"] = float(np.cbrt(abs(np.linalg.det(m[:3, :3]))))
     folded = pos @ m[:3, :3].T + m[:3, 3]
+    if np.linalg.det(m[:3, :3]) < 0:
+        # the flat map reflects (an SVG's page y axis points down): the same map on the plane
+        # with the sheet's normal kept, a rotation, is the reflection through z = 0 after it
+        folded[:, 2] *= -1
     ref = p3[match]
     fitted = _kabsch(folded, ref)
     mirrored = _kabsch(folded * [1, 1, -1], ref)
