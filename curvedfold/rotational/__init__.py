@@ -90,6 +90,7 @@ from .search import (
     GAP_MARGIN,
     KEEP_FACTORS,
     SLANT_LADDER,
+    StateCheck,
     _keyframe,
     check_state,
     folded_state,

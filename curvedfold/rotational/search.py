@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 from dataclasses import replace
 
 import numpy as np
@@ -25,7 +26,17 @@ SLANT_LADDER = (0.0, 1.0, -1.0, 2.0, -2.0, 2.5, 3.0, -3.0, 4.0)
 KEEP_FACTORS = (1.0, 0.85, 1.2, 0.7, 1.4)
 
 
-def check_state(design: RotationalDesign, state: State, *, samples: int | None = None, model=None):
+class StateCheck(NamedTuple):
+    """What :func:`check_state` finds: the mean and largest gap (mm, at the reference points
+    of 9.2.2) and how many things make the state no folded sheet (``inadmissible``)."""
+
+    gap_mean: float
+    gap_max: float
+    inadmissible: int
+
+
+def check_state(design: RotationalDesign, state: State, *, samples: int | None = None,
+                model=None) -> StateCheck:
     """``(mean gap, largest gap, inadmissible)`` of a state: the gap (mm, 9.2.2) with the
     state's own pose, and how many things make it no folded sheet: the segment's ruling
     crossings (pairs that cross inside the paper, rulings across the crease) plus the
@@ -33,16 +44,16 @@ def check_state(design: RotationalDesign, state: State, *, samples: int | None =
     passed through each other: the boundary folds the other way from the flat start).
     ``model``: the segment's FoldModel for the state's alpha and tau when it is at hand."""
     if not np.any(state.alpha):
-        return 0.0, 0.0, 0
+        return StateCheck(0.0, 0.0, 0)
     try:
         fm = model if model is not None else design.segment(state, samples)
         mesh = fm.mesh()
     except GeometryError:
-        return math.inf, math.inf, 1 << 30
+        return StateCheck(math.inf, math.inf, 1 << 30)
     d = design.gap(mesh, state.pose)
     r = fm.report()
-    return float(d.mean()), float(d.max()), int(r.crossings + r.rulings_across_crease
-                                                + design.overfolded(mesh, state))
+    return StateCheck(float(d.mean()), float(d.max()), int(r.crossings + r.rulings_across_crease
+                                                            + design.overfolded(mesh, state)))
 
 
 def keep_rulings(reference: State, alpha: np.ndarray) -> np.ndarray:
@@ -247,7 +258,7 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
         checks = frame_checks(design, states, samples=samples)
         keyset = set(dict(design.keyframes)) | {design.frames}
         bad = [f for f in range(design.frames + 1) if f not in keyset and f not in tried
-               and (checks[f][2] > 0 or checks[f][0] >= bound)]
+               and (checks[f].inadmissible > 0 or checks[f].gap_mean >= bound)]
         if not bad:
             break
         worst = max(bad, key=lambda f: (checks[f][2] > 0, checks[f][0]))
