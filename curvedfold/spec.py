@@ -46,6 +46,10 @@ NAME_MAX = 200
 NAME_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.+=")
 #: deepest nesting of tables and lists a spec file may have (a spec needs 4)
 MAX_DEPTH = 32
+#: largest spec file read, checked before it is parsed (TOML parses at about 3 MB/s here, so a
+#: file at the bound is read in well under a second; every field bound fits in it but a
+#: sheet whose 16 added creases all carry 10,000-point polylines)
+MAX_SPEC_BYTES = 2 * 1024 * 1024
 
 # -- limits ---------------------------------------------------------------------------------
 # Upper bounds of every size a spec or an option can set, chosen so that the largest accepted
@@ -878,7 +882,7 @@ def read_spec_data(path: str | Path) -> tuple[Any, str]:
     """The parsed but unchecked contents of a spec file, and its name for messages."""
     path = Path(path)
     source = str(path)
-    raw = read_bytes(path)
+    raw = read_bytes(path, limit=MAX_SPEC_BYTES)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:

@@ -114,6 +114,20 @@ def test_deep_or_huge_files_are_one_line(runner, tmp_path, suffix, text):
     assert str(path) in line
 
 
+def test_a_spec_file_over_the_size_bound_is_refused_before_it_is_parsed(runner, tmp_path):
+    from curvedfold.spec import MAX_SPEC_BYTES
+
+    # A 1e5-vertex polygon (about 4 MB of TOML): refused by its size, before any parsing.
+    vertices = ", ".join(f"[{x:.9f}, {y:.9f}]" for x, y in np.random.default_rng(0).random((100_000, 2)))
+    path = tmp_path / "big.toml"
+    path.write_text(BASE.replace("width = 200.0\nheight = 200.0", f"polygon = [{vertices}]"))
+    assert path.stat().st_size > MAX_SPEC_BYTES
+    line = one_line_error(runner.invoke(main, ["check", str(path)]))
+    assert str(path) in line and f"at most {MAX_SPEC_BYTES:_} bytes" in line
+    with pytest.raises(SpecError, match="at most"):
+        read_spec(path)
+
+
 def test_csv_of_a_model_is_an_export_error(tmp_path):
     (tmp_path / "s.toml").write_text(BASE)
     model = cf.load_spec(tmp_path / "s.toml")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -30,11 +31,21 @@ def normalised_uv(mesh, paper) -> np.ndarray:
     return (mesh.vertices_2d - [xmin, ymin]) / [xmax - xmin, ymax - ymin]
 
 
-def read_bytes(path: str | Path, what: str = "file") -> bytes:
+def read_bytes(path: str | Path, what: str = "file", *, limit: int | None = None) -> bytes:
     """The bytes of an input file; a :class:`SpecError` naming the file (and ``what`` it
-    is) when it cannot be read."""
+    is) when it cannot be read, or when it is larger than ``limit`` bytes (checked before
+    the file is read)."""
     try:
-        return Path(path).read_bytes()
+        with open(path, "rb") as f:
+            if limit is None:
+                return f.read()
+            size = os.fstat(f.fileno()).st_size
+            data = b"" if size > limit else f.read(limit + 1)  # a pipe or device reports size 0
+            if size > limit or len(data) > limit:
+                raise SpecError(f"expected a {what} of at most {limit:_} bytes, got"
+                                f" {max(size, len(data)):_}{'' if size > limit else ' or more'}",
+                                source=str(path))
+            return data
     except OSError as err:
         raise SpecError(f"cannot read the {what} ({err.strerror or err})", source=str(path)) from None
 
