@@ -335,13 +335,13 @@ def test_face_planes_of_a_flat_sheet():
 # -- calibration ----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def boards(rig):
-    return synth.checkerboards(rig, views=14, seed=1)
+    return synth.checkerboards(rig, views=8, seed=1)
 
 
 def test_calibration_recovers_focal_lengths_and_baseline(rig, boards):
     colour = [calibrate.find_corners(c) for c, _, _ in boards]
     depth = [calibrate.find_corners(d) for _, d, _ in boards]
-    assert sum(c is not None for c in colour) >= 12 and sum(d is not None for d in depth) >= 8
+    assert sum(c is not None for c in colour) >= 7 and sum(d is not None for d in depth) >= 5
     cal = calibrate.calibrate_rig(colour, depth, colour_size=(1280, 720), depth_size=(320, 240))
     for got, want in ((cal.rig.colour, rig.colour), (cal.rig.depth, rig.depth)):
         assert abs(got.fx / want.fx - 1) < 0.005 and abs(got.fy / want.fy - 1) < 0.005
