@@ -138,7 +138,7 @@ def run_command(line: str, runner, done: set | None = None) -> None:
                 shrink_examples()
         elif args[0] == "python":
             run = subprocess.run([sys.executable, *args[1:]], capture_output=True, text=True, cwd=os.getcwd(),
-                                 env={**os.environ, "PYTHONPATH": str(ROOT)})
+                                 env=os.environ)
             assert run.returncode == 0, f"{part}\n{run.stderr[-3000:]}"
         else:
             pytest.fail(f"{part}: not a command this test knows how to run; add it to NOT_RUN or run it")
