@@ -285,9 +285,19 @@ class Crease:
             dalpha = self._spline("alpha", at, 1)
         elif mode == "curves":
             k2d, k, tau = (self._spline(n, at) for n in ("k2d", "k", "tau"))
+            dk2d, dk = self._spline("k2d", at, 1), self._spline("k", at, 1)
             with np.errstate(divide="ignore", invalid="ignore"):
                 c = k2d / k
-                dc = (self._spline("k2d", at, 1) * k - k2d * self._spline("k", at, 1)) / k**2
+                dc = (dk2d * k - k2d * dk) / k**2
+                # At an inflection k2d and k vanish together and k2d / k is 0/0: within rounding
+                # of zero (the sign of either is then the machine's, not the design's) take the
+                # limit, c = k2d' / k' and c' = (k2d'' k' - k2d' k'') / (2 k'^2) (l'Hopital).
+                scale = np.max(np.abs(self.controls["k"]), axis=-1, keepdims=True)
+                zero = np.abs(k) <= 1e-9 * scale
+                if np.any(zero):
+                    d2k2d, d2k = self._spline("k2d", at, 2), self._spline("k", at, 2)
+                    c = np.where(zero, dk2d / dk, c)
+                    dc = np.where(zero, (d2k2d * dk - dk2d * d2k) / (2.0 * dk**2), dc)
                 alpha = np.arccos(np.clip(c, -1.0, 1.0))
                 dalpha = -dc / np.sin(alpha)
             bad = ~((c > 0) & (c < 1)) | ~np.isfinite(dalpha)

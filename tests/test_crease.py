@@ -143,6 +143,20 @@ def test_curves_mode_rejects_k2d_larger_than_k():
         cf.Crease.from_curves(k2d=[0.01, 0.01], k=[0.009, 0.012], tau=[0, 0], length=100.0)
 
 
+def test_curves_mode_takes_the_limit_where_k2d_and_k_vanish_together():
+    # At an inflection k2d / k is 0/0; which side of zero each lands on is rounding (it differs
+    # between machines), so within rounding of zero alpha is the limit k2d' / k'. Here k's zero is
+    # 1e-13 away from k2d's, so between them the plain ratio is negative or 0.
+    k2d = np.array([0.008, 0.004, -0.004, -0.008])
+    for offset in (0.0, 1e-13, -1e-13):
+        c = cf.Crease.from_curves(k2d=k2d, k=k2d / np.cos(np.radians(33.0)) + offset,
+                                  tau=[0.0003] * 4, length=300.0, samples=100)
+        p = c.params_at(np.array([0.5 - 1e-12, 0.5, 0.5 + 1e-12]))
+        np.testing.assert_allclose(np.degrees(p["alpha"]), 33.0, atol=1e-6)
+        assert np.all(np.isfinite(p["dalpha"]))
+        np.testing.assert_allclose(p["dalpha"], 0.0, atol=1e-6)
+
+
 def test_inflection_marks_undefined_rulings_instead_of_nan():
     c = cf.Crease.from_2d(k2d=[0.01, -0.01], alpha=[0.5, 0.6], tau=[0.0, 0.001], length=100.0, samples=31)
     assert c.undefined.any() and not c.undefined.all()
