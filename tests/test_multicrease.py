@@ -538,3 +538,26 @@ def test_optimisation_reports_progress_to_a_hook():
     assert calls and all(c == 1 and lim == 4000 for c, _, lim in calls)
     assert [d for _, d, _ in calls] == sorted(d for _, d, _ in calls)
     assert calls[-1][1] <= sheet.optimisations[0].evaluations
+
+
+def test_the_sheet_mesh_does_not_depend_on_the_last_bits_of_its_input():
+    """Crease 1 of three-creases leaves the sheet 1e-15 mm inside the outline, so the cut runs
+    along the face's outline edge within rounding; the overlay's stray point there was a vertex
+    or not depending on the last bit of the input (and of the machine's arithmetic: 179 or 180
+    vertices at 40 samples). Points off the cut line are not vertices."""
+    data = example("three-creases")
+    data["crease"][0]["samples"] = 40
+    counts, flatness = set(), []
+    rng = np.random.default_rng(0)
+    for _ in range(8):
+        d = json.loads(json.dumps(data))
+        d["crease"][0]["alpha_deg"][0] += float(rng.normal(scale=1e-8))
+        for crease in d["crease"][1:]:
+            crease["control_points"] = (np.asarray(crease["control_points"])
+                                        + rng.normal(scale=1e-9, size=(6, 2))).tolist()
+        sheet = spec_from_dict(d, source="three-creases.toml").model()
+        mesh = sheet.mesh()
+        counts.add((len(mesh.vertices_2d), mesh.n_faces))
+        flatness.append(sheet.report().flatness_avg)
+    assert len(counts) == 1, counts
+    np.testing.assert_allclose(flatness, flatness[0], rtol=1e-6)

@@ -197,7 +197,7 @@ class _Assembly:
             for geom in _flat_polygons(clipped):
                 if geom.area <= small:
                     continue
-                ring = self._snap(np.asarray(geom.exterior.coords)[:-1], self.faces[f], path2, path_ids)
+                ring = self._snap(np.asarray(geom.exterior.coords)[:-1], self.faces[f], path2, path_ids, line)
                 if len(ring) >= 3:
                     add.append((f, ring))
         first_new = len(self.faces)
@@ -208,9 +208,16 @@ class _Assembly:
         return [f - sum(1 for r in remove if r < f) for f in kept] + list(
             range(first_new - shift, len(self.faces)))
 
-    def _snap(self, coords, ring, path2, path_ids) -> np.ndarray:
+    def _snap(self, coords, ring, path2, path_ids, line) -> np.ndarray:
         """Vertex ids of a clipped ring: face and path vertices where the point is one, else
-        a point on a face edge (shared with the neighbour), else lifted onto the face."""
+        a point on a face edge (shared with the neighbour) where the cut ``line`` crosses it,
+        else lifted onto the face.
+
+        A point on a face edge away from the cut line is the overlay's rounding, not a
+        vertex: where the cut runs along an edge of the face within rounding (an outline
+        crossing 1e-15 mm inside the outline, say) GEOS can place an intersection anywhere
+        along the two nearly collinear segments, and whether it does changes with the last
+        bit of the input. Such points are left out, so the mesh does not depend on them."""
         cand = np.r_[path_ids, ring]
         cand2 = self.v2[cand]
         out = []
@@ -227,6 +234,8 @@ class _Assembly:
             gap = np.linalg.norm(a2 + lam[:, None] * e - q, axis=1)
             k = int(np.argmin(gap))
             if gap[k] <= 10 * self.tol:
+                if line.distance(Point(q)) > 10 * self.tol:
+                    continue
                 out.append(self._edge_point(int(ring[k]), int(ring[(k + 1) % n]), q))
             else:
                 out.append(int(self.add_vertices(q, self._lift_in(ring, q))[0]))
