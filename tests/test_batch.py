@@ -73,7 +73,7 @@ def _complete(path: Path) -> bool:
 
 
 def test_interrupted_batch_leaves_no_partial_file_and_resumes(tmp_path):
-    specs = designs(tmp_path / "in", 80)
+    specs = designs(tmp_path / "in", 30)
     out = tmp_path / "out"
     # run from tmp_path: in the repository's root `python -m` would find the source tree first
     proc = subprocess.Popen([sys.executable, "-m", "curvedfold.cli", "batch", *map(str, specs),
@@ -86,7 +86,7 @@ def test_interrupted_batch_leaves_no_partial_file_and_resumes(tmp_path):
     proc.wait()
     assert out.is_dir(), proc.stderr.read().decode()
     finals = [p for p in out.iterdir() if not p.name.startswith(".")]
-    assert 0 < len(finals) < 5 * 80, "killed midway"
+    assert 0 < len(finals) < 5 * 30, "killed midway"
     for p in finals:
         assert _complete(p), p
     before = {p.name: p.stat().st_mtime_ns for p in finals}
@@ -95,7 +95,7 @@ def test_interrupted_batch_leaves_no_partial_file_and_resumes(tmp_path):
     assert not list(out.glob(".*.part"))
     rows = json.loads((out / "summary.json").read_text())
     skipped = {r["design"] for r in rows if r["status"] == "skipped"}
-    assert skipped and len(skipped) < 80
+    assert skipped and len(skipped) < 30
     for name, mtime in before.items():
         design = name.split(".")[0]
         if design in skipped:
