@@ -46,3 +46,16 @@ def make_crease(mode: str, design: dict, samples: int, **extra) -> cf.Crease:
     return cf.Crease.from_ruling_angles(k2d=d["k2d"], beta_left=rad(d["beta_left_deg"]),
                                         beta_right=rad(d["beta_right_deg"]),
                                         alpha_mid=rad(d["alpha_deg"]), samples=samples, **place)
+
+
+def one_crease_toml(name: str, samples: int, *, height: float = 200.0,
+                    assignment: str | None = "valley") -> str:
+    """The spec text of the bundled one-crease design (``DESIGNS["2d"][0]`` at ``PLACEMENT``)
+    on a 200 mm wide sheet, small enough for a test; ``assignment=None`` leaves the default."""
+    d = DESIGNS["2d"][0]
+    text = (f'version = 1\nname = "{name}"\n[paper]\nwidth = 200.0\nheight = {height!r}\n'
+            f'[[crease]]\nmode = "2d"\nsamples = {samples}\nlength = {PLACEMENT["length"]!r}\n'
+            f'start = {list(PLACEMENT["start"])!r}\nheading_deg = 50.0\n'
+            f'k2d = {d["k2d"]!r}\nalpha_deg = {[float(a) for a in d["alpha_deg"]]!r}\n'
+            f'tau = {[float(t) for t in d["tau"]]!r}\n')
+    return text + (f'assignment = "{assignment}"\n' if assignment else "")

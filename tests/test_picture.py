@@ -12,7 +12,7 @@ from PIL import Image
 import curvedfold as cf
 from curvedfold.cli import main
 from curvedfold.picture import LINES, VIEWS, filmstrip, frames, render
-from designs import DESIGNS, make_crease
+from designs import DESIGNS, make_crease, one_crease_toml
 
 RED = np.array(LINES["M"][0])
 BLUE = np.array(LINES["V"][0])
@@ -123,22 +123,7 @@ def test_rgbd_render_names_still_work():
 @pytest.fixture
 def spec(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text("""version = 1
-name = "small"
-[paper]
-width = 200.0
-height = 200.0
-[[crease]]
-mode = "2d"
-samples = 30
-length = 260.0
-start = [-14.0, 17.0]
-heading_deg = 50.0
-k2d = [0.00625, 0.00714, 0.00667, 0.00625]
-alpha_deg = [30.0, 32.0, 34.0, 36.0]
-tau = [0.0, 0.001, 0.0, -0.001]
-assignment = "valley"
-""")
+    path.write_text(one_crease_toml("small", 30))
     return path
 
 

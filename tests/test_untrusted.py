@@ -13,22 +13,9 @@ from curvedfold.cli import main
 from curvedfold.errors import ExportError, SpecError
 from curvedfold.exchange import output_path
 from curvedfold.spec import NAME_MAX, name_problem, read_spec, spec_from_dict
+from designs import one_crease_toml
 
-BASE = """version = 1
-name = "n"
-[paper]
-width = 200.0
-height = 200.0
-[[crease]]
-mode = "2d"
-samples = 40
-length = 260.0
-start = [-14.0, 17.0]
-heading_deg = 50.0
-k2d = [0.00625, 0.00714, 0.00667, 0.00625]
-alpha_deg = [30.0, 32.0, 34.0, 36.0]
-tau = [0.0, 0.001, 0.0, -0.001]
-"""
+BASE = one_crease_toml("n", 40, assignment=None)
 
 
 def spec_text(**top):

@@ -12,23 +12,9 @@ import pytest
 from click.testing import CliRunner
 
 from curvedfold.cli import main
+from designs import one_crease_toml
 
-SPEC = """version = 1
-name = "viewed"
-[paper]
-width = 200.0
-height = 160.0
-[[crease]]
-mode = "2d"
-samples = 40
-length = 260.0
-start = [-14.0, 17.0]
-heading_deg = 50.0
-k2d = [0.00625, 0.00714, 0.00667, 0.00625]
-alpha_deg = [30.0, 32.0, 34.0, 36.0]
-tau = [0.0, 0.001, 0.0, -0.001]
-assignment = "valley"
-"""
+SPEC = one_crease_toml("viewed", 40, height=160.0)
 
 
 def write_view(tmp_path, *args):
