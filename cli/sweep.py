@@ -51,7 +51,7 @@ def command(spec, sets, out_dir, formats, figure, write_specs, one_at_a_time, ov
         data, source = read_spec_data(spec)
         base = spec_from_dict(data, source=source)
         parsed = [parse_set(s) for s in sets]
-        grid = sweep_grid(data, parsed, base=base.name)
+        grid = sweep_grid(data, parsed, base=base.name, source=source)
     make_folder(out_dir)
     t0 = time.perf_counter()
     if not fmts and batchable(parsed) and not one_at_a_time and base.motion is None:

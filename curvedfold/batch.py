@@ -152,18 +152,20 @@ _PATH = re.compile(r"^[A-Za-z_][A-Za-z_0-9]*(\[\d+\])?(\.[A-Za-z_][A-Za-z_0-9]*(
 
 
 def parse_set(text: str) -> tuple[str, list[float]]:
-    """``"crease[0].alpha_deg[1]=10:80:5"`` or ``"...=10,20,40"`` -> (path, values)."""
+    """``"crease[0].alpha_deg[1]=10:80:5"`` or ``"...=10,20,40"`` -> (path, values).
+
+    Errors are SpecErrors whose source is ``--set`` (the option, not the spec file)."""
     from .spec import SWEEP_MAX
 
     if "=" not in text:
-        raise SpecError(f"expected PATH=start:stop:step or PATH=a,b,c, got {text!r}", path="--set")
+        raise SpecError(f"expected PATH=start:stop:step or PATH=a,b,c, got {text!r}", source="--set")
     path, _, values = text.partition("=")
     path = path.strip()
     if not _PATH.match(path):
         raise SpecError(f"expected a field path such as crease[0].alpha_deg[1], got {path!r}",
-                        path="--set")
+                        source="--set")
     bad = SpecError(f"expected start:stop:step with a step towards stop, or a list of numbers,"
-                    f" got {values!r}", path=path)
+                    f" got {values!r}", source="--set", path=path)
     try:
         if ":" in values:
             parts = [float(v) for v in values.split(":")]
@@ -172,7 +174,7 @@ def parse_set(text: str) -> tuple[str, list[float]]:
             steps = (parts[1] - parts[0]) / parts[2] + 1e-9
             if not math.isfinite(steps) or steps >= SWEEP_MAX:
                 raise SpecError(f"expected at most {SWEEP_MAX} values (the bound of a sweep), got"
-                                f" {steps:.3g} steps", path=path)
+                                f" {steps:.3g} steps", source="--set", path=path)
             count = int(math.floor(steps)) + 1
             grid = [parts[0] + k * parts[2] for k in range(count)]
         else:
@@ -182,10 +184,10 @@ def parse_set(text: str) -> tuple[str, list[float]]:
     except ValueError:  # a value that is no number
         raise bad from None
     if not grid:
-        raise SpecError("expected at least one value", path=path)
+        raise SpecError("expected at least one value", source="--set", path=path)
     if len(grid) > SWEEP_MAX:
         raise SpecError(f"expected at most {SWEEP_MAX} values (the bound of a sweep), got {len(grid)}",
-                        path=path)
+                        source="--set", path=path)
     return path, [float(np.round(v, 12)) for v in grid]
 
 
@@ -224,22 +226,27 @@ def _label(path: str, value: float) -> str:
     return f"{short}={value:g}"
 
 
-def sweep_grid(data: dict, sets: Sequence[tuple[str, list[float]]], *, base: str) -> list[tuple[str, dict, dict]]:
-    """One ``(name, spec mapping, values)`` per combination of the swept values."""
+def sweep_grid(data: dict, sets: Sequence[tuple[str, list[float]]], *, base: str,
+               source: str = "<spec>") -> list[tuple[str, dict, dict]]:
+    """One ``(name, spec mapping, values)`` per combination of the swept values; a --set path
+    that the spec ``source`` does not have is a SpecError naming that file."""
     from .spec import SWEEP_MAX, check_name
 
     total = math.prod(len(v) for _, v in sets)
     if total > SWEEP_MAX:
         raise SpecError(f"expected at most {SWEEP_MAX} designs in a sweep (the bound), got"
-                        f" {' x '.join(str(len(v)) for _, v in sets)} = {total}", path="--set")
+                        f" {' x '.join(str(len(v)) for _, v in sets)} = {total}", source="--set")
     out = []
     paths = [p for p, _ in sets]
     for combo in itertools.product(*[v for _, v in sets]):
         d = copy.deepcopy(data)
         for p, v in zip(paths, combo):
-            set_path(d, p, v)
+            try:
+                set_path(d, p, v)
+            except SpecError as err:
+                raise SpecError(f"{err.detail} (--set {p})", source=source, path=p) from None
         name = "__".join([base] + [_label(p, v) for p, v in zip(paths, combo)])
-        check_name(name, path="--set")  # the swept design's name, made of base and the values
+        check_name(name, source="--set", path="name")  # the swept design's name, made of base and the values
         d["name"] = name
         out.append((name, d, dict(zip(paths, combo))))
     return out

@@ -155,10 +155,13 @@ def test_sweep_names_grid_and_batch_axis_equals_one_at_a_time(tmp_path):
         assert x["flatness_max"] == pytest.approx(y["flatness_max"], rel=1e-9, abs=1e-11)
     assert ET.parse(tmp_path / "fast" / "sweep.svg").getroot().tag.endswith("svg")
     assert batch.parse_set("x.y=1:2:0.25")[1] == [1.0, 1.25, 1.5, 1.75, 2.0]
+    # a path the spec lacks names the spec file; a bad value names the option
     bad = runner.invoke(main, ["sweep", str(spec), "--set", "crease[0].nope[1]=1:2:1", "-o", str(tmp_path / "z")])
-    assert bad.exit_code == 2 and "crease[0].nope[1]" in bad.output
-    bad = runner.invoke(main, ["sweep", str(spec), "--set", "crease[0].alpha_deg[1]=1:2:-1", "-o", str(tmp_path / "z")])
     assert bad.exit_code == 2
+    assert f"{spec.name}: crease[0].nope[1]: no such field in the spec (--set crease[0].nope[1])" in bad.output
+    bad = runner.invoke(main, ["sweep", str(spec), "--set", "crease[0].alpha_deg[1]=1:2:-1", "-o", str(tmp_path / "z")])
+    assert bad.exit_code == 2 and "--set: crease[0].alpha_deg[1]: expected start:stop:step" in bad.output
+    assert "<spec>" not in bad.output
 
 
 def test_sweep_over_a_non_control_field_builds_each_design(tmp_path):
