@@ -295,6 +295,22 @@ def _band_fit_by_hand(uv, points, p, t, L, band):
 
 
 @pytest.mark.parametrize("kind", ["cylinder", "cone"])
+def test_the_coarse_to_fine_search_finds_what_every_segment_finds(kind):
+    rng = np.random.default_rng(6)
+    region, surface, _ = _ruled_surface(kind)
+    lo, hi = np.array(region.bounds[:2]), np.array(region.bounds[2:])
+    uv = rng.uniform(lo, hi, (4000, 2))
+    pts = surface(uv) + [0, 0, 400.0] + rng.normal(0, 0.5, (len(uv), 3))
+    every = ruled.estimate_rulings(region, uv, pts, coarse=1)
+    coarse = ruled.estimate_rulings(region, uv, pts)
+    assert len(every.segments) >= 4
+    # the same rulings (to the last bits of the batched sums, which depend on the batches)
+    assert coarse.segments.shape == every.segments.shape
+    assert np.allclose(coarse.segments, every.segments, rtol=0, atol=1e-9)
+    assert np.allclose(coarse.error_deg, every.error_deg, rtol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "cone"])
 def test_all_bands_at_once_match_each_band_fitted_by_hand(kind):
     rng = np.random.default_rng(5)
     region, surface, _ = _ruled_surface(kind)
@@ -308,9 +324,12 @@ def test_all_bands_at_once_match_each_band_fitted_by_hand(kind):
     offset = pts.mean(axis=0)
     twist, se, coverage, count, bend, _ = ruled._band_twists(uv, pts - offset, p, d / L[:, None], L, 36.0, offset)
     assert np.all(coverage > 0.5)
+    # the same bands from their other ends, each with its own origin
+    back = ruled._band_twists(uv, pts - offset, ends, -d / L[:, None], L, 36.0, offset)
     for b in range(len(ends)):
         want = _band_fit_by_hand(uv, pts, p, d[b] / L[b], L[b], 36.0)
-        assert count[b] == want[2]
+        assert count[b] == want[2] and back[3][b] == want[2] and back[2][b] == coverage[b]
+        assert back[0][b] == pytest.approx(want[0], rel=1e-6, abs=1e-12)
         assert twist[b] == pytest.approx(want[0], rel=1e-6, abs=1e-12)
         assert se[b] == pytest.approx(want[1], rel=1e-6)
         assert bend[b] == pytest.approx(want[3], rel=1e-6, abs=1e-12)
