@@ -93,8 +93,10 @@ def test_rays_invert_projection(rig):
 
 def test_depth_image_matches_the_surface_and_its_noise(one_crease, rig):
     p = DotPattern.over(one_crease.paper, seed=1)
-    clean = synth.capture(one_crease, p, rig, settings=synth.Settings(depth_noise_mm=0.0, colour_noise=0.0))
-    noisy = synth.capture(one_crease, p, rig, settings=synth.Settings(depth_noise_mm=2.0, seed=3))
+    # (the colour image is not looked at here: rendered without supersampling)
+    clean = synth.capture(one_crease, p, rig, settings=synth.Settings(depth_noise_mm=0.0, colour_noise=0.0,
+                                                                     supersample=1))
+    noisy = synth.capture(one_crease, p, rig, settings=synth.Settings(depth_noise_mm=2.0, seed=3, supersample=1))
     both = (clean.depth > 0) & (noisy.depth > 0)
     diff = noisy.depth[both].astype(float) - clean.depth[both]
     assert 1.8 < diff.std() < 2.4 and abs(diff.mean()) < 0.2
@@ -461,7 +463,8 @@ def test_a_fit_needs_a_crease_fixed_on_the_sheet():
 # -- command line ----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def cli_capture(tmp_path_factory):
-    """One synthetic capture through the CLI (with a few checkerboard views), its spec and folder."""
+    """One synthetic capture through the CLI (with 6 checkerboard views, enough for the calibration
+    bounds below), its spec and folder."""
     from click.testing import CliRunner
 
     from curvedfold.cli import main
@@ -470,7 +473,7 @@ def cli_capture(tmp_path_factory):
     runner = CliRunner()
     assert runner.invoke(main, ["example", "one-crease", "-o", str(root)]).exit_code == 0
     spec = root / "one-crease.toml"
-    result = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(root / "capture"), "--views", "8"])
+    result = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(root / "capture"), "--views", "6"])
     assert result.exit_code == 0, result.output
     return runner, main, root, spec
 
@@ -619,22 +622,35 @@ def test_cli_without_opencv_says_how_to_install(cli_capture, monkeypatch):
     assert result.exit_code == 0, result.output
 
 
+def _small_rig_file(path: Path) -> str:
+    """A camera file of the default rig at a quarter of its resolution (cheap to render: for
+    tests of the folders, not of what is in the images)."""
+    def small(cam):
+        return Camera(cam.width // 4, cam.height // 4, cam.fx / 4, cam.fy / 4, (cam.cx + 0.5) / 4 - 0.5,
+                      (cam.cy + 0.5) / 4 - 0.5, cam.distortion)
+
+    rig = Rig.default()
+    path.write_text(rig_toml(Rig(small(rig.colour), small(rig.depth), rig.R, rig.t), comment="small"))
+    return str(path)
+
+
 def test_cli_capture_folders_are_written_whole(cli_capture, tmp_path, monkeypatch):
     runner, main, root, spec = cli_capture
     out = tmp_path / "cap"
-    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1"]).exit_code == 0
+    small = ["--camera", _small_rig_file(tmp_path.parent / f"{tmp_path.name}-small.toml")]
+    assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "1", *small]).exit_code == 0
     assert len(list((out / "checkerboard").glob("*.png"))) == 2
-    again = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "0"])
+    again = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "0", *small])
     assert again.exit_code == 2 and "--overwrite" in again.output
     # a re-run with fewer views replaces the whole folder: no stale view of the first run is left
     assert runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(out), "--views", "0",
-                                "--overwrite"]).exit_code == 0
+                                "--overwrite", *small]).exit_code == 0
     assert not (out / "checkerboard").exists() and (out / "rgb.png").exists()
     # a folder of something else is never replaced
     other = tmp_path / "mine"
     other.mkdir()
     (other / "notes.txt").write_text("keep")
-    refused = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(other), "--views", "0", "--overwrite"])
+    refused = runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(other), "--views", "0", "--overwrite", *small])
     assert refused.exit_code == 2 and "something else" in refused.output
     assert (other / "notes.txt").read_text() == "keep"
     # an interrupted run leaves neither the folder nor a partial one
@@ -649,7 +665,7 @@ def test_cli_capture_folders_are_written_whole(cli_capture, tmp_path, monkeypatc
         return write_image(path, *args, **kwargs)
 
     monkeypatch.setattr(capture_files, "write_image", interrupted)
-    runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(tmp_path / "killed"), "--views", "0"])
+    runner.invoke(main, ["rgbd", "synth", str(spec), "-o", str(tmp_path / "killed"), "--views", "0", *small])
     assert len(calls) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cap", "mine"]
 

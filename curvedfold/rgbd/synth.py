@@ -204,27 +204,43 @@ def capture(model, pattern: DotPattern, rig: Rig, *, mesh=None, pose=None,
 
 
 # -- checkerboards ----------------------------------------------------------------------------
-def _board_image(camera, rays, pose, board, square_mm, settings, rng, *, grey: bool):
+def _board_image(camera, rays, pose, board, square_mm, settings, rng, *, grey: bool, chunk: int = 1 << 18):
+    """A checkerboard (with a white margin of one square) in ``pose``, seen by the unit
+    ``rays`` ``(H, W, s*s, 3)`` (float32): each ray met exactly by the board's plane. Only
+    the rays of the pixels around the board's outline (projected through the lens) are
+    cast; the rest see the background."""
     import cv2
 
     cols, rows = board
     # the squares span [-1, cols] x [-1, rows] squares; a white margin of one square around
     lo, hi = -2 * square_mm, (np.array([cols, rows]) + 1) * square_mm
-    quad = np.array([[lo, lo, 0], [hi[0], lo, 0], [hi[0], hi[1], 0], [lo, hi[1], 0]], dtype=float)
     R, t = pose
-    cam = quad @ R.T + t
-    tri = cam[np.array([[0, 1, 2], [0, 2, 3]])]
+    f = np.linspace(0.0, 1.0, 65)[:, None]
+    corners = np.array([[lo, lo], [hi[0], lo], [hi[0], hi[1]], [lo, hi[1]], [lo, lo]])
+    outline = np.concatenate([a + f * (b - a) for a, b in zip(corners[:-1], corners[1:])])
+    px = camera.project(np.c_[outline, np.zeros(len(outline))] @ R.T + t)
+    (c0, r0), (c1, r1) = np.floor(px.min(axis=0)) - 2, np.ceil(px.max(axis=0)) + 3
+    c0, c1 = int(np.clip(c0, 0, camera.width)), int(np.clip(c1, 0, camera.width))
+    r0, r1 = int(np.clip(r0, 0, camera.height)), int(np.clip(r1, 0, camera.height))
     s = settings.supersample
-    hits = cast(tri, rays, cells=cells_for(camera, s))
-    p = hits.point.reshape(-1, 3)
-    board_xy = (p - t) @ R  # back into the board's plane
-    sq = np.floor(board_xy[:, :2] / square_mm).astype(np.int64)
-    white = (sq[:, 0] + sq[:, 1]) % 2 == 1
-    margin = (sq[:, 0] < -1) | (sq[:, 1] < -1) | (sq[:, 0] >= cols) | (sq[:, 1] >= rows)
-    albedo = np.where(white | margin, 0.9, 0.08)
-    cos = np.abs(hits.cos_incidence.ravel())
-    value = np.where(hits.triangle.ravel() >= 0, 255 * albedo * (0.35 + 0.65 * cos), 20.0)
-    image = value.reshape(camera.height, camera.width, s * s).mean(axis=2)
+    value = np.full((camera.height, camera.width, s * s), 20.0, dtype=np.float32)  # the background
+    frame = np.c_[R[:, 2], R[:, 0], R[:, 1]].T.astype(np.float32)  # the board's normal, x and y
+    height, (tx, ty) = float(R[:, 2] @ t), t @ R[:, :2]
+    flat = rays[r0:r1, c0:c1].reshape(-1, 3)
+    out = np.empty(len(flat), dtype=np.float32)
+    for a in range(0, len(flat), chunk):
+        along, ru, rv = frame @ flat[a:a + chunk].T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = height / along
+        x, y = d * ru - tx, d * rv - ty  # back into the board's plane
+        on = (d > 0) & (x >= lo) & (x <= hi[0]) & (y >= lo) & (y <= hi[1])
+        i = np.floor(np.where(on, x, 0) / square_mm).astype(np.int32)
+        j = np.floor(np.where(on, y, 0) / square_mm).astype(np.int32)
+        bright = ((i + j) % 2 == 1) | (i < -1) | (j < -1) | (i >= cols) | (j >= rows)
+        shade = np.where(bright, np.float32(255 * 0.9), np.float32(255 * 0.08)) * (0.35 + 0.65 * np.abs(along))
+        out[a:a + chunk] = np.where(on, shade, np.float32(20.0))
+    value[r0:r1, c0:c1] = out.reshape(r1 - r0, c1 - c0, s * s)
+    image = value.mean(axis=2, dtype=np.float64)
     image = cv2.GaussianBlur(image, (0, 0), settings.blur_px) if settings.blur_px > 0 else image
     image = np.clip(np.rint(image + rng.normal(0, settings.colour_noise, image.shape)), 0, 255)
     image = image.astype(np.uint8)
@@ -246,8 +262,9 @@ def board_views(rig: Rig, *, views: int = 20, board=(9, 6), square_mm: float = 2
     centre = pts.mean(axis=0)
     made = 0
     tries = 0
-    colour_rays = pixel_rays(rig.colour, supersample=settings.supersample)
-    depth_rays = pixel_rays(rig.depth, supersample=settings.supersample)
+    colour_rays, depth_rays = ((r / np.linalg.norm(r, axis=-1, keepdims=True)).astype(np.float32)
+                               for r in (pixel_rays(c, supersample=settings.supersample)
+                                         for c in (rig.colour, rig.depth)))
     while made < views:
         tries += 1
         if tries > 100 * views:
