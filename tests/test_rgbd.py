@@ -167,6 +167,22 @@ def test_matching_with_dots_removed_and_spurious_blobs(flat_capture):
     assert len(real) >= 0.9 * len(kept)
 
 
+def test_a_dot_named_as_one_far_away_on_the_grid_is_unnamed():
+    # a named 10 x 10 grid of blobs; one blob carries the name of a dot 15 rows away (a window of
+    # the sheet's edge matching elsewhere); its true dot's blob is left unnamed
+    r, c = np.divmod(np.arange(100), 10)
+    xy = np.c_[c, r] * 20.0 + 100.0
+    row, col = r.copy(), c.copy()
+    row[44], col[44] = 19, 4
+    assert np.flatnonzero(detect._strangers(xy, row, col)).tolist() == [44]
+    # a fold seen edge-on: another part of the sheet (rows 10-12, shifted 15 px) beside the grid's
+    # last column keeps every name
+    extra = np.c_[np.full(3, 9 * 20.0 + 115.0), np.arange(3) * 20.0 + 100.0]
+    xy2 = np.r_[np.c_[c, r] * 20.0 + 100.0, extra]
+    row2, col2 = np.r_[r, [10, 11, 12]], np.r_[c, [9, 9, 9]]
+    assert not detect._strangers(xy2, row2, col2)[:100].any()
+
+
 def test_too_few_dots_is_a_capture_error(one_crease, rig, flat_capture):
     cap, p, _ = flat_capture
     blank = np.full_like(cap.rgb, 200)

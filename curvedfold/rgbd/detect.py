@@ -24,7 +24,8 @@
    like a named neighbour's (figure 5-6 (c));
    repeated until nothing changes.
 5. Checking: a named dot that more straight lines of named grid neighbours
-   contradict than confirm is unnamed and barred, and the growing runs again.
+   contradict than confirm is unnamed and barred, and so is one whose neighbours in the
+   image are mostly named as dots far from it on the grid; the growing runs again.
 """
 
 from __future__ import annotations
@@ -357,7 +358,7 @@ def identify(blobs: Blobs, pattern: DotPattern, *, tol: float = 0.4, grow_tol: f
     barred = np.zeros(n, dtype=bool)
     for _ in range(3):
         row, col = _grow(blobs, pattern, tree, row, col, grow_tol, barred)
-        bad = _inconsistent(blobs.xy, row, col, pattern.shape)
+        bad = _inconsistent(blobs.xy, row, col, pattern.shape) | _strangers(blobs.xy, row, col)
         if not bad.any():
             break
         row[bad], col[bad], seeded[bad], barred[bad] = -1, -1, False, True
@@ -401,6 +402,28 @@ def _inconsistent(xy, row, col, shape, tol: float = 0.3) -> np.ndarray:
     bad_grid = (no > yes) & (no >= 2)
     bad = np.zeros(len(xy), dtype=bool)
     bad[named] = bad_grid[row[named], col[named]]
+    return bad
+
+
+def _strangers(xy, row, col, *, reach: float = 1.6, far: int = 2) -> np.ndarray:
+    """Named blobs among strangers: more of the named blobs next to it in the image (within
+    ``reach`` times its distance to the nearest) carry names more than ``far`` grid steps
+    from its own than within them, and at least two do. A blob of one part of the sheet
+    named as a dot of another (a window of the sheet's edge, where unprinted dots leave
+    holes, matching elsewhere by chance) has no line of named grid neighbours to contradict
+    it, but its neighbours in the image say where it is; at a fold seen edge-on, a dot's
+    own neighbours on the sheet stay as near as the other side's."""
+    named = np.flatnonzero(row >= 0)
+    bad = np.zeros(len(xy), dtype=bool)
+    if len(named) < 3:
+        return bad
+    tree = cKDTree(xy[named])
+    d, j = tree.query(xy[named], k=min(9, len(named)))
+    near = (d <= reach * d[:, 1:2]) & (np.arange(d.shape[1]) > 0)
+    steps = np.maximum(np.abs(row[named][j] - row[named][:, None]), np.abs(col[named][j] - col[named][:, None]))
+    yes = (near & (steps <= far)).sum(axis=1)
+    no = (near & (steps > far)).sum(axis=1)
+    bad[named] = (no > yes) & (no >= 2)
     return bad
 
 
