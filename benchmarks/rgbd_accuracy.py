@@ -132,6 +132,11 @@ DEGRADED = {
     "blur-3px": ("one-crease", {"blur_px": 3.0}, None),
     "depth-noise-5": ("one-crease", {"depth_noise_mm": 5.0}, None),
     "hexagon": ("one-crease", {}, {"polygon": HEXAGON}),
+    # milder ones, not looked at when the thresholds were set (their validation)
+    "tilt-40": ("one-crease", {"tilt_deg": 40.0}, None),
+    "light-0.5": ("one-crease", {"light": 0.5}, None),
+    "blur-2px": ("one-crease", {"blur_px": 2.0}, None),
+    "depth-noise-3.5": ("one-crease", {"depth_noise_mm": 3.5}, None),
 }
 
 
@@ -176,6 +181,9 @@ def measure(name: str, label: str, mesh, alpha_true, *, rulings: bool = True, se
     R = np.array(truth["colour_pose"]["rotation"])
     t = np.array(truth["colour_pose"]["translation_mm"])
     dot_err = np.linalg.norm(world @ R.T + t - xyz_all(d), axis=1)
+    # the dots the fit used: not flagged by their neighbours, not left out by the fit
+    used = np.zeros(len(index), dtype=bool)
+    used[np.flatnonzero(~d["outlier"])[fit.dots_used]] = True
     xmin, ymin, xmax, ymax = model.paper.bounds
     g = np.stack(np.meshgrid(np.linspace(xmin, xmax, 81), np.linspace(ymin, ymax, 81)), -1).reshape(-1, 2)
     g = g[model.paper.contains(g)]
@@ -205,7 +213,9 @@ def measure(name: str, label: str, mesh, alpha_true, *, rulings: bool = True, se
             "fit_ruling_err_max_deg": float(fitted_errors.max()) if fitted_errors.size else float("nan"),
             "fit_ruling_err_median_deg": float(np.median(fitted_errors)) if fitted_errors.size else float("nan"),
             "alpha_err_deg": float(np.max(np.abs(alpha_fit - alpha_true)[inside])),
-            "alpha_se_deg": figures["alpha_se_deg"],
+            "alpha_se_deg": figures["alpha_se_deg"], "alpha_bound_deg": figures["alpha_bound_deg"],
+            "alpha_spread_deg": figures["alpha_spread_deg"], "fit_outliers": figures["fit_outliers"],
+            "worst_used_dot_err_mm": float(np.nanmax(dot_err[used])) if used.any() else float("nan"),
             "quality": figures, "problems": problems(figures),
             "seconds": {"capture": t1 - t0, "reconstruct": t2 - t1, "fit": t3 - t2}}
 
@@ -237,7 +247,7 @@ def row_line(r) -> str:
     return (f"{r['design']:18s} {r['state']:13s} visible {r['visible']:3d} named {r['named_visible_pct']:5.1f} % "
             f"wrong {r['wrong']} outliers {r['outliers']} | rulings {r['rulings']:2d} err median "
             f"{r['ruling_err_median_deg']:5.2f} max {r['ruling_err_max_deg']:5.2f} deg | fit RMS {r['fit_rms_mm']:.3f} mm "
-            f"shape {r['shape_rms_mm']:.3f} mm alpha err {r['alpha_err_deg']:.2f} deg (se {r['alpha_se_deg']:.2f}) "
+            f"shape {r['shape_rms_mm']:.3f} mm alpha err {r['alpha_err_deg']:.2f} deg (estimate {r['alpha_bound_deg']:.2f}) "
             f"| {r['seconds']['reconstruct']:.1f} + {r['seconds']['fit']:.1f} s")
 
 
@@ -270,9 +280,10 @@ def main(argv=None) -> int:
         q = r["quality"]
         print(f"    quality: named {100 * q['named_fraction']:.1f} % of dot-like blobs, spacing {q['spacing_ratio']:.3f}, "
               f"dot residual {q['dot_residual_mm']:.2f} mm, reprojection {q['reprojection_px']:.2f} px, "
-              f"fit dot RMS {q['dot_rms_mm']:.2f} cloud RMS {q['cloud_rms_mm']:.2f} mm, alpha se {q['alpha_se_deg']:.2f} deg, "
+              f"fit dot RMS {q['dot_rms_mm']:.2f} cloud RMS {q['cloud_rms_mm']:.2f} mm, alpha se {q['alpha_se_deg']:.2f} "
+              f"spread {q['alpha_spread_deg']:.2f} estimate {q['alpha_bound_deg']:.2f} deg, {q['fit_outliers']} dot(s) left out by the fit, "
               f"named {100 * q['seen_named_fraction']:.1f} % of {q['seen_dots']} dots the fit shows; "
-              f"outlier dots' worst true error {r['worst_outlier_dot_err_mm']:.1f} mm, kept dots' {r['worst_kept_dot_err_mm']:.1f} mm")
+              f"outlier dots' worst true error {r['worst_outlier_dot_err_mm']:.1f} mm, used dots' {r['worst_used_dot_err_mm']:.1f} mm")
         for p in r["problems"]:
             print(f"    warning: {p}")
         if not r["problems"]:
@@ -289,6 +300,21 @@ def main(argv=None) -> int:
     print(f"ruling error bounds: {held} of {len(v)} rulings' true errors within their reported bound"
           + (f"; worst true error {v[:, 0].max():.2f} deg, worst ratio true/bound {np.max(v[:, 0] / v[:, 1]):.2f}"
              if len(v) else ""))
+    from curvedfold.rgbd.quality import Thresholds
+
+    limit = Thresholds().max_alpha_bound_deg
+    print(f"alpha's error estimate, every capture (true error <= estimate; warned: the estimate passes {limit} deg):")
+    for r in rows:
+        alpha_warned = any("alpha may be off" in p for p in r["problems"])
+        print(f"    {r['design']:18s} {r['state']:15s} true {r['alpha_err_deg']:.2f} estimate {r['alpha_bound_deg']:.2f} "
+              f"(se {r['alpha_se_deg']:.2f} spread {r['alpha_spread_deg']:.2f}) "
+              f"{'within' if r['alpha_err_deg'] <= r['alpha_bound_deg'] else 'EXCEEDED'}; "
+              f"{'warned' if alpha_warned else 'not warned'}; {len(r['problems'])} warning(s) in all")
+    within = sum(r["alpha_err_deg"] <= r["alpha_bound_deg"] for r in rows)
+    big = [r for r in rows if r["alpha_err_deg"] > limit]
+    missed = [r for r in big if not any("alpha may be off" in p for p in r["problems"])]
+    print(f"alpha error estimates: {within} of {len(rows)} true errors within their estimate; {len(big)} capture(s) "
+          f"with a true error over {limit} deg, {len(missed)} of them not warned")
     normal = [r for r in rows if r["state"] in ("design", "half-flat", "folded-45")]
     if normal:
         print(f"normal rows: worst named {min(r['named_visible_pct'] for r in normal):.1f} %, wrong "

@@ -480,8 +480,10 @@ def fit_cmd(capture, camera, spec, out, report, pattern_file, depth_scale, depth
     if report:
         _write_json(report, dict(result.to_dict(), quality=figures, problems=found))
     click.echo(f"fit: {result.evaluations} evaluations; dot RMS {result.dot_rms:.3f} mm "
-               f"({int(np.isfinite(xyz[:, 0]).sum())} dots, {int(d['outlier'].sum())} outliers left out), "
-               f"cloud RMS {result.cloud_rms:.3f} mm; alpha standard error up to {fq['alpha_se_deg']:.3f} deg; "
+               f"({int(np.isfinite(xyz[:, 0]).sum())} dots; left out: {int(d['outlier'].sum())} outliers by their "
+               f"neighbours, {result.left_out} by the fit), cloud RMS {result.cloud_rms:.3f} mm; alpha off by up to "
+               f"{fq['alpha_bound_deg']:.3f} deg (standard error {fq['alpha_se_deg']:.3f} + 2 x "
+               f"{fq['alpha_spread_deg']:.3f} against the dots alone); "
                f"named {100 * fq['seen_named_fraction']:.1f} % of the {fq['seen_dots']} dots the model shows")
     for field, values in result.controls.items():
         v = np.asarray(values, dtype=float)

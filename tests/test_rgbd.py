@@ -470,6 +470,21 @@ def test_rulings_of_a_capture_follow_the_model(name):
     assert r["fit_ruling_err_median_deg"] < 2.0, r
 
 
+def test_a_fit_leaves_out_a_dot_it_misses_by_far():
+    model = example("one-crease").model()
+    from curvedfold.rgbd.locate import on_mesh
+
+    rng = np.random.default_rng(0)
+    uv = DotPattern.over(model.paper, seed=0).positions.reshape(-1, 2)[::3]
+    xyz, w, _ = on_mesh(model.mesh(), uv)
+    uv, xyz = uv[w >= 0], xyz[w >= 0] + [0.0, 0.0, 500.0] + rng.normal(0, 0.3, (int((w >= 0).sum()), 3))
+    xyz[10] += [0.0, 0.0, 12.0]   # one dot lifted 12 mm off, by a depth gone wrong
+    fit = fit_model(model, uv, xyz)
+    assert fit.left_out == 1 and np.flatnonzero(~fit.dots_used).tolist() == [10]
+    assert fit.dot_rms < 0.8
+    assert len(fit.alpha_spread_deg) == len(fit.alpha_se_deg) and not np.any(fit.alpha_spread_deg)  # no cloud
+
+
 def test_a_fit_needs_a_crease_fixed_on_the_sheet():
     model = example("one-crease-3d").model()
     with pytest.raises(GeometryError, match="mode '3d'"):
@@ -540,7 +555,13 @@ def test_cli_calibrate_reconstruct_fit(cli_capture):
     model = cf.load_spec(fitted)
     want = np.degrees(example("one-crease").model().creases[0].params["alpha"])
     assert np.abs(np.degrees(model.creases[0].params["alpha"]) - want).max() < 2.0
-    assert json.loads((root / "fit.json").read_text())["dot_rms_mm"] < 2.0
+    report = json.loads((root / "fit.json").read_text())
+    assert report["dot_rms_mm"] < 2.0
+    # alpha's error estimate: the standard error plus twice the spread against the dots alone
+    q = report["quality"]
+    assert q["alpha_bound_deg"] == pytest.approx(max(np.add(report["alpha_se_deg"],
+                                                            2 * np.asarray(report["alpha_spread_deg"]))), rel=1e-3)
+    assert q["alpha_bound_deg"] >= np.abs(np.degrees(model.creases[0].params["alpha"]) - want).max()
 
 
 def test_cli_hand_corners_file(cli_capture, tmp_path):

@@ -66,10 +66,20 @@ class FitResult:
     evaluations: int
     controls: dict
     alpha_se_deg: np.ndarray = field(default_factory=lambda: np.zeros(0))  #: alpha's standard error inside the sheet
+    #: |alpha of this fit - alpha of the dots alone| inside the sheet (0 without a cloud)
+    alpha_spread_deg: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the error estimate of alpha inside the sheet: ``alpha_se_deg + 2 alpha_spread_deg``
+    alpha_bound_deg: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: per dot given: used by the fit (False: no 3D position, or missed by the fit by far more than the rest)
+    dots_used: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    left_out: int = 0  #: dots with a 3D position that the fit left out
 
     def to_dict(self) -> dict:
         return {"dot_rms_mm": self.dot_rms, "cloud_rms_mm": self.cloud_rms, "evaluations": self.evaluations,
+                "dots_left_out": self.left_out,
                 "alpha_se_deg": np.asarray(self.alpha_se_deg).round(4).tolist(),
+                "alpha_spread_deg": np.asarray(self.alpha_spread_deg).round(4).tolist(),
+                "alpha_bound_deg": np.asarray(self.alpha_bound_deg).round(4).tolist(),
                 "controls": {k: np.asarray(v).round(8).tolist() for k, v in self.controls.items()},
                 "pose": {"rotation": self.R.round(10).tolist(), "translation_mm": self.t.round(6).tolist()}}
 
@@ -107,12 +117,20 @@ def _start(model, crease, fields, sizes, rulings, start, dot_uv, dot_xyz):
 def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarray | None = None,
               cloud_xyz: np.ndarray | None = None, *, sigma_dot: float = 1.0, sigma_depth: float = 2.0,
               max_cloud: int = 1500, seed: int = 0, max_evaluations: int = 400,
-              smooth_deg: float = 1.0, smooth_curvature: float = 5e-4) -> FitResult:
+              smooth_deg: float = 1.0, smooth_curvature: float = 5e-4, outlier_mm: float = 4.0,
+              bound_spread: float = 2.0) -> FitResult:
     """Fit ``model``'s free control values and pose to dots and cloud points (module docstring).
 
     ``dot_uv (m, 2)`` sheet positions (mm) and ``dot_xyz (m, 3)`` their 3D positions in the
     colour camera; likewise the cloud points. Raises :class:`GeometryError` for a model
     with added creases, a crease mode that moves the printed crease, or fewer than 3 dots.
+
+    A dot the fit misses by more than ``outlier_mm`` and five robust deviations of the misses
+    is left out and the fit repeated from there (``dots_used``). With a cloud, the dots alone
+    are fitted once more from the solution; alpha's error estimate (``alpha_bound_deg``) is its
+    standard error plus ``bound_spread`` times how far the two fits' alphas differ (the
+    factor measured on synthetic captures, docs/rgbd.md: the depth biases both fits alike,
+    so the disagreement shows only part of the bias).
     """
     fields = check_fittable(model)
     crease = model.creases[0]
@@ -140,42 +158,71 @@ def fit_model(model, dot_uv: np.ndarray, dot_xyz: np.ndarray, cloud_uv: np.ndarr
     evaluations = 0
     smooth = [np.radians(smooth_deg) if f.startswith(("alpha", "beta")) else smooth_curvature for f in fields]
     n_smooth = sum(max(s - 2, 0) for s in sizes)
-    bad = np.full(len(dot_uv) * 3 + len(cloud_uv) + n_smooth, 50.0)
 
     def unpack(p):
         return _split(p[:n_ctrl], sizes, rulings), rotation_from_vector(p[n_ctrl:n_ctrl + 3]), p[n_ctrl + 3:]
 
-    def residuals(p):
-        nonlocal evaluations
-        evaluations += 1
-        values, R, t = unpack(p)
-        try:
-            m = _build(model, crease, fields, values)
-            mesh = m.mesh()
-        except (GeometryError, ValueError):
-            return bad
-        x, w, _ = on_mesh(mesh, dot_uv)
-        r_dot = np.where((w >= 0)[:, None], (x @ R.T + t - dot_xyz) / sigma_dot, 50.0).ravel()
-        xc, wc, nc = on_mesh(mesh, cloud_uv)
-        r_cloud = np.einsum("ij,ij->i", xc @ R.T + t - cloud_xyz, nc @ R.T) / sigma_depth
-        r_cloud = np.where(wc >= 0, r_cloud, 50.0)
-        # the design's shape: second differences of each field's control values as the design's
-        r_smooth = [(np.diff(v, 2) - np.diff(v0, 2)) / sig
-                    for v, v0, sig in zip(values, x_ctrl, smooth) if len(v) > 2]
-        return np.concatenate([r_dot, r_cloud, *r_smooth])
+    def make_residuals(uv, xyz, cloud_uv, cloud_xyz):
+        wrong = np.full(len(uv) * 3 + len(cloud_uv) + n_smooth, 50.0)
 
-    sol = solve(residuals, p0, scale, max_evaluations=max_evaluations, f_scale=2.0)
+        def residuals(p):
+            nonlocal evaluations
+            evaluations += 1
+            values, R, t = unpack(p)
+            try:
+                m = _build(model, crease, fields, values)
+                mesh = m.mesh()
+            except (GeometryError, ValueError):
+                return wrong
+            x, w, _ = on_mesh(mesh, uv)
+            r_dot = np.where((w >= 0)[:, None], (x @ R.T + t - xyz) / sigma_dot, 50.0).ravel()
+            xc, wc, nc = on_mesh(mesh, cloud_uv)
+            r_cloud = np.einsum("ij,ij->i", xc @ R.T + t - cloud_xyz, nc @ R.T) / sigma_depth
+            r_cloud = np.where(wc >= 0, r_cloud, 50.0)
+            # the design's shape: second differences of each field's control values as the design's
+            r_smooth = [(np.diff(v, 2) - np.diff(v0, 2)) / sig
+                        for v, v0, sig in zip(values, x_ctrl, smooth) if len(v) > 2]
+            return np.concatenate([r_dot, r_cloud, *r_smooth])
+
+        return residuals
+
+    sol = solve(make_residuals(dot_uv, dot_xyz, cloud_uv, cloud_xyz), p0, scale,
+                max_evaluations=max_evaluations, f_scale=2.0)
+    # dots the fitted model misses by far more than the rest (a dot lifted from a wrong depth,
+    # moved with its neighbours so that their distances did not show it): out, and refitted
+    miss = np.linalg.norm(sol.fun[:len(dot_uv) * 3].reshape(-1, 3) * sigma_dot, axis=1)
+    outlier = miss > max(outlier_mm, 5 * 1.4826 * float(np.median(miss)))
+    keep = ~outlier
+    if outlier.any() and keep.sum() >= 3:
+        sol = solve(make_residuals(dot_uv[keep], dot_xyz[keep], cloud_uv, cloud_xyz), sol.x, scale,
+                    max_evaluations=max_evaluations, f_scale=2.0)
     values, R, t = unpack(sol.x)
     fitted = _build(model, crease, fields, values)
-    r = residuals(sol.x)
-    nd, nc = len(dot_uv) * 3, len(cloud_uv)
+    r = sol.fun
+    nd, nc = int(keep.sum()) * 3, len(cloud_uv)
     dot_rms = float(np.sqrt(np.mean((r[:nd].reshape(-1, 3) * sigma_dot) ** 2) * 3)) if nd else float("nan")
     cloud_rms = float(np.sqrt(np.mean((r[nd:nd + nc] * sigma_depth) ** 2))) if nc else float("nan")
     controls = dict(zip(fields, values[:len(fields)]))
     if rulings:
         controls["alpha_mid"] = float(values[-1][0])
     alpha_se = _alpha_errors(model, crease, fields, sizes, rulings, sol, n_ctrl, fitted)
-    return FitResult(fitted, R, t, dot_rms, cloud_rms, evaluations, controls, alpha_se)
+    inside = model.paper.contains(fitted.creases[0].X2d)
+    spread = np.zeros(int(inside.sum()))
+    if nc:
+        # the dots alone, from this fit: where they pull alpha elsewhere than dots and depth
+        # together, the two disagree by more than their noise (a bias of the depth at a steep
+        # view, of the sheet coordinates at an edge) that no standard error sees
+        alone = solve(make_residuals(dot_uv[keep], dot_xyz[keep], np.zeros((0, 2)), np.zeros((0, 3))), sol.x,
+                      scale, max_evaluations=max_evaluations // 2, f_scale=2.0)
+        try:
+            a_dots = _build(model, crease, fields, unpack(alone.x)[0]).creases[0].params["alpha"]
+            spread = np.degrees(np.abs(fitted.creases[0].params["alpha"] - a_dots))[inside]
+        except (GeometryError, ValueError):
+            spread = np.full(int(inside.sum()), np.inf)
+    dots_used = np.zeros(len(ok), dtype=bool)
+    dots_used[np.flatnonzero(ok)[keep]] = True
+    return FitResult(fitted, R, t, dot_rms, cloud_rms, evaluations, controls, alpha_se, spread,
+                     alpha_se + bound_spread * spread, dots_used, int(outlier.sum()))
 
 
 def _alpha_errors(model, crease, fields, sizes, rulings, sol, n_ctrl, fitted) -> np.ndarray:

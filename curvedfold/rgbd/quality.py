@@ -23,8 +23,11 @@ reprojection_px        median distance from a dot's 3D position, projected into 
 =====================  ==================================================================
 
 The fit adds its own (:func:`fit_quality`): the dots' and the cloud's RMS residuals,
-the standard errors of the fitted alpha (from the Jacobian), and the share of the dots
-the fitted model says the camera sees that were named.
+the standard errors of the fitted alpha (from the Jacobian), how far a fit of the dots
+alone puts alpha from the fit of dots and depth (a bias the standard error cannot see),
+the error estimate of alpha from the two (standard error + 2 x spread, validated in
+docs/rgbd.md), the dots the fit left out, and the share of the dots the fitted model says
+the camera sees that were named.
 
 Thresholds are a :class:`Thresholds` (defaults measured on the synthetic captures of
 ``benchmarks/rgbd_accuracy.py``: good captures pass with margin, the degraded rows
@@ -53,7 +56,7 @@ class Thresholds:
     max_reprojection_px: float = 2.0
     max_fit_dot_rms_mm: float = 2.0
     max_fit_cloud_rms_mm: float = 3.5
-    max_alpha_se_deg: float = 1.0
+    max_alpha_bound_deg: float = 1.5      #: alpha's error estimate (standard error + 2 x dots-alone spread)
     min_seen_named_fraction: float = 0.9   #: named over the dots the fitted model says are seen
 
 
@@ -125,9 +128,11 @@ def dot_checks(row, col, surface, xyz, pitch: float, *, outlier_mm: float = 4.0)
 
 
 def fit_quality(fit, rig, pattern, dots_uv, named_rc, *, max_incidence_deg: float = 72.0) -> dict:
-    """The fit's figures: RMS residuals, alpha's standard errors (deg) and the share of the
-    pattern dots the fitted model shows the colour camera (front side, in the frame, at
-    most ``max_incidence_deg`` from face-on, not hidden) that were named."""
+    """The fit's figures: RMS residuals, alpha's standard error, its spread against the dots
+    alone and the error estimate from both (deg, the largest along the crease inside the
+    sheet), the dots the fit left out (``fit_outliers``), and
+    the share of the pattern dots the fitted model shows the colour camera (front side, in
+    the frame, at most ``max_incidence_deg`` from face-on, not hidden) that were named."""
     from .locate import on_mesh
     from .render import nearest_hit
 
@@ -158,8 +163,13 @@ def fit_quality(fit, rig, pattern, dots_uv, named_rc, *, max_incidence_deg: floa
     named = np.zeros(len(pos), dtype=bool)
     named[np.asarray(named_rc[0]) * cols + np.asarray(named_rc[1])] = True
     n_seen = int(seen.sum())
+    def top(a):
+        return float(np.nanmax(a)) if len(a) else float("nan")
+
     return {"dot_rms_mm": fit.dot_rms, "cloud_rms_mm": fit.cloud_rms,
-            "alpha_se_deg": float(np.nanmax(fit.alpha_se_deg)) if len(fit.alpha_se_deg) else float("nan"),
+            "alpha_se_deg": top(fit.alpha_se_deg), "alpha_spread_deg": top(fit.alpha_spread_deg),
+            "alpha_bound_deg": top(fit.alpha_bound_deg),
+            "fit_outliers": int(fit.left_out),
             "seen_dots": n_seen,
             "seen_named_fraction": float((named & seen).sum() / n_seen) if n_seen else float("nan")}
 
@@ -194,9 +204,10 @@ def problems(figures: dict, t: Thresholds = Thresholds()) -> list[str]:
     if has("cloud_rms_mm") and figures["cloud_rms_mm"] > t.max_fit_cloud_rms_mm:
         out.append(f"the fitted model misses the depth by {figures['cloud_rms_mm']:.2f} mm RMS (threshold "
                    f"{t.max_fit_cloud_rms_mm} mm)")
-    if has("alpha_se_deg") and figures["alpha_se_deg"] > t.max_alpha_se_deg:
-        out.append(f"the fitted alpha is uncertain by up to {figures['alpha_se_deg']:.2f} deg (standard error; "
-                   f"threshold {t.max_alpha_se_deg} deg)")
+    if has("alpha_bound_deg") and figures["alpha_bound_deg"] > t.max_alpha_bound_deg:
+        out.append(f"the fitted alpha may be off by up to {figures['alpha_bound_deg']:.2f} deg (standard error "
+                   f"{figures.get('alpha_se_deg', float('nan')):.2f} + 2 x {figures.get('alpha_spread_deg', float('nan')):.2f}"
+                   f" between the fit and the dots alone; threshold {t.max_alpha_bound_deg} deg)")
     if has("seen_named_fraction") and figures["seen_named_fraction"] < t.min_seen_named_fraction:
         out.append(f"of the {figures['seen_dots']} dots the fitted model shows the camera, only "
                    f"{100 * figures['seen_named_fraction']:.1f} % were named (threshold "
