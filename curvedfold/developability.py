@@ -29,6 +29,7 @@ from .strips import Strips
 
 __all__ = [
     "strip_figures",
+    "strip_face_figures",
     "crossing_areas",
     "ring_figures",
     "face_figures",
@@ -188,40 +189,173 @@ def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
     return crossing_areas(o0, y0, o1, y1, spokes[..., None, :]).sum(axis=(-2, -1))
 
 
+def _strip_corner_rings(st: Strips):
+    """Rings of the faces of ``st`` that hold paper corners (the only faces that are not
+    quads or end triangles): ``groups`` and ``plane`` for :func:`face_figures` over the
+    members' vertex slots one after another, and the faces' ``(member, side, f)``."""
+    n1, n_path = st.samples + 1, st.n_path
+    side = st.corner_side.reshape(-1, st.corner_side.shape[-1])
+    face = st.corner_face.reshape(side.shape)
+    w = st.corner_w.reshape(side.shape)
+    m_c, c_c = np.nonzero(side >= 0)
+    if not len(m_c):
+        return [], np.zeros((0, 3), dtype=np.int64), (m_c, m_c, m_c)
+    key = (m_c * 2 + side[m_c, c_c]) * n1 + face[m_c, c_c]
+    rows, inverse = np.unique(key, return_inverse=True)
+    m, rest = np.divmod(rows, 2 * n1)
+    s, f = np.divmod(rest, n1)
+    a, b = st.a.ravel()[m], st.b.ravel()[m]
+    n_c = side.shape[-1]
+    # the corners of each face in ring order: left rings run against the outline
+    order_key = np.full((len(rows), n_c), np.inf)
+    order_key[inverse, c_c] = np.where(side[m_c, c_c] == 0, -w[m_c, c_c], w[m_c, c_c])
+    order = np.argsort(order_key, axis=-1, kind="stable")
+    corners = np.where(np.isfinite(np.take_along_axis(order_key, order, -1)), st.corner(order), -1)
+
+    def q(p):
+        return np.where((p == a) | (p == b + 2), p, (1 + s) * n_path + p)
+
+    lead = (m * st.x2d.shape[-2])[:, None]
+    left = s == 0
+    first = np.stack([np.where(left, f, f + 1), np.where(left, f + 1, f), np.where(left, q(f + 1), q(f))], -1)
+    last = np.where(left, q(f), q(f + 1))[:, None]
+    table = np.concatenate([first, corners, last], -1)
+    keep = table >= 0
+    keep[:, -1] &= table[:, -1] != table[:, 0]
+    keep[:, 2] &= table[:, 2] != table[:, 1]
+    table = table + lead
+    sizes = keep.sum(-1)
+    groups = [(fs, table[fs][keep[fs]].reshape(len(fs), int(size)))
+              for size in np.unique(sizes) for fs in [np.flatnonzero(sizes == size)]]
+    plane = np.stack([f, f + 1, np.where(f > a, q(f), q(f + 1))], -1) + lead
+    return groups, plane, (m, s, f)
+
+
+def _corner(u0, u1, u2, w0, w1, w2):
+    """Corner angles between edge vectors ``u`` and ``w`` by components (2D when the third
+    components are None), as :func:`_corner_angles` computes them."""
+    if u2 is None:
+        return np.arctan2(np.abs(u0 * w1 - u1 * w0), u0 * w0 + u1 * w1)
+    cx = u1 * w2 - u2 * w1
+    cy = u2 * w0 - u0 * w2
+    cz = u0 * w1 - u1 * w0
+    return np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), u0 * w0 + u1 * w1 + u2 * w2)
+
+
+def strip_face_figures(st: Strips) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`face_figures` of every member of ``st`` read off its fixed slots.
+
+    The faces of a strip are quads ``[P_f, P_f+1, Q_f+1, Q_f]`` of consecutive path slots
+    and spoke ends (an end face's repeated S or E adds only zero-length pairs), so every
+    figure is a slice of the slot arrays: no gathered rings. The few faces that hold paper
+    corners get their isometry and flatness from :func:`face_figures` on their rings, and
+    the angle sums are added in the order :func:`face_figures` adds them (faces by size,
+    then in face order), so the figures are the same numbers, bit for bit, as those of
+    :meth:`Strips.mesh`.
+
+    Returns
+    -------
+    excess (..., N+2) : angle-sum error (6.19) at the path slots (meaningful at a+1 .. b+1)
+    flatness, isometry (..., 2, N+1) : per face slot [side, f]; 0 for inactive slots
+    """
+    shape, n1, n_path = st.batch_shape, st.samples + 1, st.n_path
+    c2 = np.moveaxis(st.x2d, -1, 0)                         # (d, ..., V) views
+    c3 = np.moveaxis(st.x3d, -1, 0)
+    p2, p3 = c2[..., :n_path], c3[..., :n_path]             # (d, ..., N+2)
+    q2 = c2[..., n_path: 3 * n_path].reshape((2,) + shape + (2, n_path))   # (d, ..., side, N+2)
+    q3 = c3[..., n_path: 3 * n_path].reshape((3,) + shape + (2, n_path))
+    p2s, p3s = p2[..., None, :], p3[..., None, :]
+
+    def iso(x3, y3, x2, y2):
+        e3, e2 = x3 - y3, x2 - y2
+        d3 = np.sqrt(e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2])
+        return np.abs(d3 - np.sqrt(e2[0] * e2[0] + e2[1] * e2[1]))
+
+    crease = iso(p3[..., :-1], p3[..., 1:], p2[..., :-1], p2[..., 1:])[..., None, :]      # (..., 1, N+1)
+    spoke = iso(p3s, q3, p2s, q2)                                                        # (..., 2, N+2)
+    outer = iso(q3[..., :-1], q3[..., 1:], q2[..., :-1], q2[..., 1:])
+    diag0 = iso(p3s[..., :-1], q3[..., 1:], p2s[..., :-1], q2[..., 1:])
+    diag1 = iso(p3s[..., 1:], q3[..., :-1], p2s[..., 1:], q2[..., :-1])
+    isometry = np.maximum(np.maximum(np.maximum(crease, spoke[..., :-1]), np.maximum(spoke[..., 1:], outer)),
+                          np.maximum(diag0, diag1))
+
+    # flatness (6.20): the plane through the crease edge and Q_f (Q_f+1 for the first face)
+    f = np.arange(n1)
+    later = f > st.a[..., None, None]                                                    # (..., 1, N+1)
+    o = p3s[..., :-1]
+    u = p3s[..., 1:] - o
+    v = np.where(later, q3[..., :-1], q3[..., 1:]) - o
+    normal = np.stack([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
+    norm = np.sqrt(normal[0] ** 2 + normal[1] ** 2 + normal[2] ** 2)
+    normal = normal / np.where(norm > 0, norm, 1.0)
+
+    def height(x):
+        rel = x - o
+        return np.abs(rel[0] * normal[0] + rel[1] * normal[1] + rel[2] * normal[2])
+
+    flatness = np.maximum(np.maximum(height(o), height(p3s[..., 1:])),
+                          np.maximum(height(q3[..., 1:]), height(q3[..., :-1])))
+
+    active = (f >= st.a[..., None, None]) & (f <= st.b[..., None, None] + 1)
+    isometry = np.where(active, isometry, 0.0)
+    flatness = np.where(active, flatness, 0.0)
+    sizes = np.where(active, 4 - ((f == st.a[..., None, None]) | (f == st.b[..., None, None] + 1)), 0)
+    sizes = np.broadcast_to(sizes, shape + (2, n1)).copy()
+
+    groups, plane, (m, s, fc) = _strip_corner_rings(st)
+    if len(plane):
+        members = int(np.prod(shape, dtype=int))
+        _, flat_c, iso_c = face_figures(st.x2d.reshape(-1, 2), st.x3d.reshape(-1, 3), groups, plane,
+                                        np.zeros(members * st.x2d.shape[-2], dtype=bool))
+        flat2, iso2, size2 = (x.reshape(members, 2, n1) for x in (flatness, isometry, sizes))
+        flat2[m, s, fc] = flat_c
+        iso2[m, s, fc] = iso_c
+        for fs, ring in groups:
+            size2[m[fs], s[fs], fc[fs]] = ring.shape[1]
+
+    # angle sums (6.19) at the crease vertices: the corners of the faces before and after
+    back2, back3 = p2[..., :-2] - p2[..., 1:-1], p3[..., :-2] - p3[..., 1:-1]            # P_p-1 - P_p
+    fwd2, fwd3 = p2[..., 2:] - p2[..., 1:-1], p3[..., 2:] - p3[..., 1:-1]                # P_p+1 - P_p
+    r2 = q2[..., 1:-1] - p2s[..., 1:-1]                                                  # Q_p - P_p
+    r3 = q3[..., 1:-1] - p3s[..., 1:-1]
+
+    def excess(e2, e3):
+        e2, e3 = e2[:, ..., None, :], e3[:, ..., None, :]
+        return (_corner(e2[0], e2[1], None, r2[0], r2[1], None)
+                - _corner(e3[0], e3[1], e3[2], r3[0], r3[1], r3[2]))
+
+    back, fwd = excess(back2, back3), excess(fwd2, fwd3)                                 # (..., 2, N)
+    terms = [back[..., 0, :], fwd[..., 0, :], back[..., 1, :], fwd[..., 1, :]]           # face order
+    total = ((terms[0] + terms[1]) + terms[2]) + terms[3]
+    fsize = np.stack([sizes[..., 0, :-1], sizes[..., 0, 1:], sizes[..., 1, :-1], sizes[..., 1, 1:]], -1)
+    mixed = np.flatnonzero((fsize != fsize[..., :1]).any(-1))
+    if len(mixed):       # faces of different sizes: face_figures adds the smaller faces' first
+        t = np.stack([x.ravel()[mixed] for x in terms], -1)
+        t = np.take_along_axis(t, np.argsort(fsize.reshape(-1, 4)[mixed], axis=-1, kind="stable"), -1)
+        flat_total = total.reshape(-1)
+        flat_total[mixed] = ((t[:, 0] + t[:, 1]) + t[:, 2]) + t[:, 3]
+    out = np.zeros(shape + (n_path,))
+    out[..., 1:-1] = total
+    return out, flatness, isometry
+
+
 def strip_figures(st: Strips) -> dict[str, np.ndarray]:
     """Developability figures of every member of ``st``, each an array of the batch shape.
 
-    :func:`ring_figures` on the faces of every member at once (:meth:`Strips.rings`): the
-    same numbers as :func:`angle_sum_errors`, :func:`face_flatness` and
-    :func:`face_isometry` on :meth:`Strips.mesh`.
+    :func:`strip_face_figures` of every member at once: the same numbers as
+    :func:`angle_sum_errors`, :func:`face_flatness` and :func:`face_isometry` on
+    :meth:`Strips.mesh`.
     """
     shape = st.batch_shape
     n1 = st.samples + 1
-    members = int(np.prod(shape, dtype=int))
-    table, plane, keep = st.rings
-    n_slots = st.x2d.shape[-2]
-    lead = (np.arange(members) * n_slots).reshape(shape + (1, 1))
-    rows = keep.any(-1)                                          # (..., 2, N+1) active faces
-    table = (table + lead[..., None])[rows]                      # (faces, 4 + C), in face order
-    keep = keep[rows]
-    sizes = keep.sum(-1)
-    groups = []
-    for s in np.unique(sizes):     # a row of s kept entries is a ring of s vertices
-        fs = np.flatnonzero(sizes == s)
-        groups.append((fs, table[fs][keep[fs]].reshape(len(fs), s)))
-    path = np.zeros((members, n_slots), dtype=bool)
-    path[:, : st.n_path] = True                                  # angle sums at the crease vertices
-    excess, flat, iso = face_figures(st.x2d.reshape(-1, 2), st.x3d.reshape(-1, 3), groups,
-                                     (plane + lead[..., None])[rows], path.ravel())
-    face_flat = np.zeros(shape + (2, n1))
-    face_iso = np.zeros(shape + (2, n1))
-    face_flat[rows] = flat
-    face_iso[rows] = iso
+    excess, face_flat, face_iso = strip_face_figures(st)
+    f = np.arange(n1)
+    rows = np.broadcast_to((f >= st.a[..., None, None]) & (f <= st.b[..., None, None] + 1), shape + (2, n1))
 
     # angle sums at the crease vertices on the paper (path slots a+1 .. b+1)
     p = np.arange(1, st.n_path - 1)
     interior = (p >= st.a[..., None] + 1) & (p <= st.b[..., None] + 1)
-    ang = np.where(interior, np.abs(excess.reshape(shape + (n_slots,))[..., 1: st.n_path - 1]), 0.0)
+    ang = np.where(interior, np.abs(excess[..., 1: st.n_path - 1]), 0.0)
 
     def mean_max(values, mask):
         count = mask.sum(axis=tuple(range(len(shape), mask.ndim)))
@@ -229,7 +363,6 @@ def strip_figures(st: Strips) -> dict[str, np.ndarray]:
         vals = np.where(mask, values, 0.0)
         return vals.sum(axis=axes) / np.maximum(count, 1), vals.max(axis=axes, initial=0.0)
 
-    f = np.arange(n1)
     between = rows & (f > st.a[..., None, None]) & (f < st.b[..., None, None] + 1)
     sides = np.arange(2)
     ang_avg, ang_max = mean_max(ang, interior)

@@ -220,6 +220,45 @@ def test_slot_figures_equal_the_mesh_figures(mode, paper200):
         assert r.isometry_max == pytest.approx(ref["iso"], rel=1e-9, abs=1e-15)
 
 
+def _slot_and_mesh_figures_agree_bit_for_bit(model):
+    from curvedfold.developability import _mesh_rings, strip_face_figures
+
+    st = model.strips
+    excess, flat, iso = strip_face_figures(st)
+    for index in np.ndindex(*st.batch_shape):
+        mesh, used, _, _ = st._compact(index)
+        e_m, f_m, i_m = _mesh_rings(mesh)
+        a, b = int(st.a[index]), int(st.b[index])
+        assert np.array_equal(flat[index][:, a: b + 2].ravel(), f_m)    # faces: left a..b+1, then right
+        assert np.array_equal(iso[index][:, a: b + 2].ravel(), i_m)
+        slot = {int(s): v for v, s in enumerate(used)}
+        assert [excess[index][p] for p in range(a + 1, b + 2)] == [e_m[slot[p]] for p in range(a + 1, b + 2)]
+
+
+@pytest.mark.parametrize("mode", list(DESIGNS))
+def test_figures_read_off_the_slots_are_the_mesh_figures_bit_for_bit(mode, paper200):
+    """strip_face_figures (quads sliced from the slots, faces with paper corners as rings)
+    gives the numbers face_figures gives on each member's compact mesh, exactly: end
+    triangles, corners in end and inner faces, a batch and a pentagon sheet."""
+    for design in DESIGNS[mode]:
+        _slot_and_mesh_figures_agree_bit_for_bit(cf.FoldModel(paper200, (make_crease(mode, design, 30),)))
+    d = DESIGNS[mode][0]
+    pentagon = cf.Paper.polygon([[0, 0], [200, 0], [200, 200], [120, 230], [0, 200]])
+    _slot_and_mesh_figures_agree_bit_for_bit(cf.FoldModel(pentagon, (make_crease(mode, d, 25),)))
+    inside = make_crease(mode, d, 25, length=150.0, start=(30.0, 40.0))   # extended at both ends
+    model = cf.FoldModel(paper200, (inside,))
+    assert not model.strips.start_cut and not model.strips.end_cut
+    _slot_and_mesh_figures_agree_bit_for_bit(model)
+
+
+def test_figures_of_a_batch_read_off_the_slots_are_the_mesh_figures(paper200):
+    base = DESIGNS["2d"][0]
+    alpha = np.radians(base["alpha_deg"]) + np.linspace(-0.02, 0.02, 4)[:, None]
+    c = cf.Crease.from_2d(k2d=base["k2d"], alpha=alpha, tau=base["tau"], length=260.0, samples=24,
+                          start=(-14.0, 17.0), heading=np.radians(50.0))
+    _slot_and_mesh_figures_agree_bit_for_bit(cf.FoldModel(paper200, (c,)))
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_crossings_by_outline_order_equal_segment_tests(seed, paper200):
     rng = np.random.default_rng(seed)
