@@ -44,6 +44,7 @@ import numpy as np
 from .errors import GeometryError
 from .geometry import (
     _STEP_GAUSS,
+    as_shape,
     integrate_frenet,
     spline_weights,
     spline_weights_at,
@@ -238,7 +239,7 @@ class Crease:
     @cached_property
     def step(self) -> np.ndarray:
         """Arc length between samples, ``L / (N - 1)``, shape (...)."""
-        return np.broadcast_to(self.length / (self.samples - 1), self.batch_shape)
+        return as_shape(self.length / (self.samples - 1), self.batch_shape)
 
     @property
     def _h(self) -> np.ndarray:
@@ -377,7 +378,7 @@ class Crease:
     def _check(self) -> None:
         p = self.params
         alpha_field = {"2d": "alpha", "3d": "alpha", "frames": "alpha", "curves": "k"}.get(self.mode, "alpha_mid")
-        folded = np.broadcast_to(~self.flat[..., None], p["alpha"].shape)
+        folded = as_shape(~self.flat[..., None], p["alpha"].shape)
         if np.any(self.flat[..., None] & (p["tau"] != 0.0)):
             raise GeometryError("a flat sheet (alpha = 0 everywhere) must have tau = 0", field="tau")
         bad = ~((p["alpha"] > 0) & (p["alpha"] < np.pi / 2)) & folded
@@ -412,7 +413,7 @@ class Crease:
         """
         p = self.params
         ksin = p["k"] * np.sin(p["alpha"])
-        folded = np.broadcast_to(~self.flat[..., None], ksin.shape)
+        folded = as_shape(~self.flat[..., None], ksin.shape)
         small = np.abs(ksin) <= _EPS_KSIN
         moving = (np.abs(p["tau"] - p["dalpha"]) > 0) | (np.abs(p["tau"] + p["dalpha"]) > 0)
         bad = small & moving

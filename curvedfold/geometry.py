@@ -33,6 +33,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 __all__ = [
+    "as_shape",
     "cross",
     "rotation_from_vector",
     "rigid_fit",
@@ -48,6 +49,13 @@ __all__ = [
 _G = np.sqrt(3.0) / 6.0
 #: The two Gauss points of a sample interval, as fractions of it.
 _STEP_GAUSS = np.array([0.5 - _G, 0.5 + _G])
+
+
+def as_shape(a, shape: tuple) -> np.ndarray:
+    """``a`` broadcast to ``shape`` (read-only where it is a broadcast view); ``a`` itself
+    when it already has that shape (``np.broadcast_to`` costs microseconds even then)."""
+    a = np.asarray(a)
+    return a if a.shape == shape else np.broadcast_to(a, shape)
 
 
 def sample_nodes(samples: int) -> np.ndarray:
@@ -207,8 +215,8 @@ def integrate_frenet(
     k_gauss, tau_gauss = np.broadcast_arrays(k_gauss, tau_gauss)
     h = np.asarray(step, dtype=float)[..., None]
     shape = np.broadcast_shapes(k_gauss.shape[:-1], h.shape[:-1], np.shape(k_samples)[:-1])
-    k = np.broadcast_to(k_gauss, shape + k_gauss.shape[-1:]).reshape(shape + (-1, 2))
-    t = np.broadcast_to(tau_gauss, shape + tau_gauss.shape[-1:]).reshape(shape + (-1, 2))
+    k = as_shape(k_gauss, shape + k_gauss.shape[-1:]).reshape(shape + (-1, 2))
+    t = as_shape(tau_gauss, shape + tau_gauss.shape[-1:]).reshape(shape + (-1, 2))
     w1 = np.stack([-t[..., 0], np.zeros_like(t[..., 0]), -k[..., 0]], axis=-1)
     w2 = np.stack([-t[..., 1], np.zeros_like(t[..., 1]), -k[..., 1]], axis=-1)
     hh = h[..., None]

@@ -16,6 +16,7 @@ import numpy as np
 from .crease import Crease
 from .developability import DevelopabilityReport, Tolerance, strip_figures
 from .errors import GeometryError
+from .geometry import as_shape
 from .mesh import Mesh
 from .paper import Paper
 from .rulings import Ruling, directions_2d, directions_3d, ruling_angles
@@ -154,7 +155,7 @@ class FoldModel:
         # both sides cast against the outline in one call
         shape = np.broadcast_shapes(d2[0].shape, d2[1].shape)
         length, param = self.paper.cast(np.asarray(c.X2d)[..., None, :, :],
-                                        np.stack([np.broadcast_to(d, shape) for d in d2], -3))
+                                        np.stack([as_shape(d, shape) for d in d2], -3))
         if np.any(inside[..., None, :] & ~np.isfinite(length)):
             raise GeometryError("a ruling finds no outline to end on", field="paper")
         length = np.where(inside[..., None, :], length, 0.0)
@@ -240,7 +241,7 @@ class FoldModel:
             an = self.analytic_strips
             figures["exact_deviation_mm"] = _deviation(st, an)
             figures["exact_margin"] = np.broadcast_to(self.exact[4], st.batch_shape)
-        undefined = np.broadcast_to(self.crease.undefined, st.batch_shape + (self.crease.samples,))
+        undefined = as_shape(self.crease.undefined, st.batch_shape + (self.crease.samples,))
         k = np.arange(self.crease.samples)
         on = (k >= st.a[..., None]) & (k <= st.b[..., None])
         figures["undefined_rulings"] = (undefined & on).sum(-1)
@@ -252,7 +253,9 @@ class FoldModel:
         for index in _members(st.removed.any(-1)):
             _mesh_figures(figures, index, st.mesh(index))  # merged flat faces: the compact mesh's
         tol = tolerance or self.tolerance
-        columns = {key: np.broadcast_to(v, st.batch_shape).ravel().tolist() for key, v in figures.items()}
+        shape = st.batch_shape
+        columns = {key: (v.ravel() if v.shape == shape else np.broadcast_to(v, shape).ravel()).tolist()
+                   for key, v in figures.items()}
         out = [DevelopabilityReport.from_row({key: col[i] for key, col in columns.items()},
                                              name=self.name, samples=self.crease.samples, tolerance=tol)
                for i in range(int(np.prod(st.batch_shape, dtype=int)))]

@@ -43,6 +43,7 @@ from functools import cached_property
 import numpy as np
 
 from .errors import GeometryError
+from .geometry import as_shape
 from .geometry import rigid_fit as rigid_fit_batch
 from .mesh import Mesh
 
@@ -54,16 +55,14 @@ _EPS = 1e-9
 def _rows(idx: np.ndarray) -> tuple:
     """Index tuple selecting, for every batch member, its own ``idx`` along the next axis."""
     idx = np.asarray(idx)
+    if idx.ndim == 0:
+        return (idx,)
     return tuple(np.indices(idx.shape, sparse=True)) + (idx,)
 
 
 def _take(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
     """``a[..., idx, :]`` with an index per batch member, idx (...)."""
     return a[_rows(idx)]
-
-
-def _put(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
-    a[_rows(idx)] = values
 
 
 def inside_range(inside: np.ndarray, cid: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -217,10 +216,10 @@ class Strips:
     def _fold_angles(self, index, n_edges: int) -> np.ndarray:
         a, b = int(self.a[index]), int(self.b[index])
         alpha = self.alpha[index]
-        alpha_path = np.r_[alpha[a], alpha[a : b + 1], alpha[b]]
+        alpha_path = np.concatenate([alpha[a: a + 1], alpha[a : b + 1], alpha[b: b + 1]])
         sign = -1.0 if self.assignment == "mountain" else 1.0
         angle = sign * np.degrees(alpha_path[:-1] + alpha_path[1:])
-        return np.r_[angle, np.zeros(n_edges - len(angle))]
+        return np.concatenate([angle, np.zeros(n_edges - len(angle))])
 
     def meshes(self) -> list[Mesh]:
         """Compact meshes of every member, in C order of the batch axes.
@@ -282,25 +281,25 @@ class Strips:
 
         assign = "M" if self.assignment == "mountain" else "V"
         path = np.arange(a, b + 3)
-        e_crease = np.c_[path[:-1], path[1:]]
+        e_crease = np.stack([path[:-1], path[1:]], -1)
         crease_kind = np.array(["crease"] * len(e_crease), dtype=object)
         if not self.start_cut[index]:
             crease_kind[0] = "extension"
         if not self.end_cut[index]:
             crease_kind[-1] = "extension"
         alpha = self.alpha[index]
-        alpha_path = np.r_[alpha[a], alpha[a : b + 1], alpha[b]]
+        alpha_path = np.concatenate([alpha[a: a + 1], alpha[a : b + 1], alpha[b: b + 1]])
         sign = -1.0 if assign == "M" else 1.0
         angle = sign * np.degrees(alpha_path[:-1] + alpha_path[1:])
         spokes = np.arange(a + 1, b + 2)
         spokes = spokes[~self.removed[index][spokes]]
-        e_rule = np.r_[np.c_[spokes, self.left(spokes)], np.c_[spokes, self.right(spokes)]]
+        e_rule = np.concatenate([np.stack([spokes, self.left(spokes)], -1), np.stack([spokes, self.right(spokes)], -1)])
         param = self.outline_param[index]
-        on_outline = np.r_[s_slot, e_slot, self.left(spokes), self.right(spokes),
-                           self.corner(np.flatnonzero(corner_side >= 0))].astype(np.int64)
+        on_outline = np.concatenate([[s_slot, e_slot], self.left(spokes), self.right(spokes),
+                                     self.corner(np.flatnonzero(corner_side >= 0))]).astype(np.int64)
         rank = np.argsort(param[on_outline], kind="stable")
         order = on_outline[rank]
-        e_out = np.c_[order, np.roll(order, -1)]
+        e_out = np.stack([order, np.concatenate([order[1:], order[:1]])], -1)
         e_out = e_out[np.linalg.norm(x2d[e_out[:, 0]] - x2d[e_out[:, 1]], axis=1) > 1e-12]
         edges = np.concatenate([e_crease, e_rule, e_out]).astype(np.int64)
         n_c, n_r, n_o = len(e_crease), len(e_rule), len(e_out)
@@ -310,7 +309,7 @@ class Strips:
             vertices_2d=x2d[used],
             vertices_3d=x3d[used],
             face_indices=remap[faces_flat],
-            face_offsets=np.r_[0, np.cumsum(sizes)].astype(np.int64),
+            face_offsets=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
             face_side=side,
             face_crease=np.full(len(sizes), self.crease_id),
             face_kind=kind,
@@ -319,8 +318,8 @@ class Strips:
             edges=remap[edges],
             edge_assignment=np.array([assign] * n_c + ["F"] * n_r + ["B"] * n_o),
             edge_kind=np.array(list(crease_kind) + ["ruling"] * n_r + ["outline"] * n_o),
-            edge_crease=np.r_[np.full(n_c + n_r, self.crease_id), np.full(n_o, -1)].astype(np.int64),
-            edge_fold_angle=np.r_[angle, np.zeros(n_r + n_o)],
+            edge_crease=np.concatenate([np.full(n_c + n_r, self.crease_id), np.full(n_o, -1)]).astype(np.int64),
+            edge_fold_angle=np.concatenate([angle, np.zeros(n_r + n_o)]),
             vertex_interior=interior,
         )
         return mesh, used, on_outline, rank
@@ -413,48 +412,49 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
     """
     n = crease.samples
     shape = crease.batch_shape
-    x2d = np.broadcast_to(crease.X2d, shape + (n, 2))
-    x3d = np.broadcast_to(crease.X if x3d is None else x3d, shape + (n, 3))
-    a, b = inside_range(np.broadcast_to(left.inside, shape + (n,)), crease_id)
-    t2d = np.broadcast_to(crease.T2d, shape + (n, 2))
-    t3d = np.broadcast_to(crease.T if t3d is None else t3d, shape + (n, 3))
+    x2d = as_shape(crease.X2d, shape + (n, 2))
+    x3d = as_shape(crease.X if x3d is None else x3d, shape + (n, 3))
+    a, b = inside_range(as_shape(left.inside, shape + (n,)), crease_id)
+    t2d = as_shape(crease.T2d, shape + (n, 2))
+    t3d = as_shape(crease.T if t3d is None else t3d, shape + (n, 3))
     (s2, s3, s_par, s_cut), (e2, e3, e_par, e_cut) = _crease_ends(paper, x2d, x3d, t2d, t3d, a, b)
+    ra, rb = _rows(a), _rows(b + 2)     # slot a (S) and b + 2 (E) of every member
 
     def slots(values, first, last):
         pad = values[..., :1, :]
         out = np.concatenate([pad, values, pad], axis=-2)
-        _put(out, a, first)
-        _put(out, b + 2, last)
+        out[ra] = first
+        out[rb] = last
         return out
 
     path2, path3 = slots(x2d, s2, e2), slots(x3d, s3, e3)
-    ends2 = [slots(np.broadcast_to(r.end_2d, shape + (n, 2)), s2, e2) for r in (left, right)]
-    ends3 = [slots(np.broadcast_to(r.end_3d, shape + (n, 3)), s3, e3) for r in (left, right)]
+    ends2 = [slots(as_shape(r.end_2d, shape + (n, 2)), s2, e2) for r in (left, right)]
+    ends3 = [slots(as_shape(r.end_3d, shape + (n, 3)), s3, e3) for r in (left, right)]
 
     perimeter = paper.perimeter
     zero = np.zeros(shape + (1,))
-    par = [np.concatenate([zero, np.broadcast_to(r.end_param, shape + (n,)), zero], -1)
+    par = [np.concatenate([zero, as_shape(r.end_param, shape + (n,)), zero], -1)
            for r in (left, right)]
     for p in par:
-        p[_rows(a)] = s_par
-        p[_rows(b + 2)] = e_par
+        p[ra] = s_par
+        p[rb] = e_par
     path_par = np.zeros(shape + (n + 2,))
-    path_par[_rows(a)] = s_par
-    path_par[_rows(b + 2)] = e_par
+    path_par[ra] = s_par
+    path_par[rb] = e_par
     total_l = (s_par - e_par) % perimeter
     total_r = (e_par - s_par) % perimeter
     w = np.stack([(s_par[..., None] - par[0]) % perimeter, (par[1] - s_par[..., None]) % perimeter], -2)
     slot = np.arange(n + 2)
-    w[..., 0, :][_rows(a)] = 0.0
-    w[..., 1, :][_rows(a)] = 0.0
+    w[..., 0, :][ra] = 0.0
+    w[..., 1, :][ra] = 0.0
     total = np.stack([total_l, total_r], -1)
-    w[..., 0, :][_rows(b + 2)] = total_l
-    w[..., 1, :][_rows(b + 2)] = total_r
+    w[..., 0, :][rb] = total_l
+    w[..., 1, :][rb] = total_r
 
     # crossings: inversions of w among the rulings, and rulings that end on the wrong arc
     removed = np.zeros(shape + (n + 2,), dtype=bool)
     if eliminate:
-        removed[..., 1:-1] = np.broadcast_to(crease.eliminated, shape + (n,))
+        removed[..., 1:-1] = crease.eliminated
     spoke = (slot > a[..., None]) & (slot < b[..., None] + 2) & ~removed  # slots holding rulings
     stray = spoke[..., None, :] & ((w <= _EPS) | (w >= total[..., None] - _EPS))
     face_spoke = (slot >= a[..., None]) & (slot <= b[..., None] + 2)
@@ -486,16 +486,16 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
     corner_face = np.clip(a[..., None] + below.sum(-1) - 1, 0, n)
 
     # vertices: path, left ends, right ends, corners (3D from their face's rigid map)
-    corners2 = np.broadcast_to(paper.outline, shape + paper.outline.shape)
+    corners2 = as_shape(paper.outline, shape + paper.outline.shape)
     v2 = np.concatenate([path2, ends2[0], ends2[1], corners2], -2)
     v3 = np.concatenate([path3, ends3[0], ends3[1], np.zeros(shape + (len(cpar), 3))], -2)
     strips = Strips(
         samples=n, x2d=v2, x3d=v3, a=a, b=b, start_cut=s_cut, end_cut=e_cut, spoke_w=w,
         corner_side=corner_side, corner_face=corner_face, corner_w=wc,
-        alpha=np.broadcast_to(crease.alpha, shape + (n,)), crossing=crossing,
+        alpha=as_shape(crease.alpha, shape + (n,)), crossing=crossing,
         stray=stray.sum(axis=(-2, -1)), removed=removed,
         outline_param=np.concatenate([path_par, par[0], par[1],
-                                      np.broadcast_to(cpar, shape + (len(cpar),))], -1),
+                                      as_shape(cpar, shape + (len(cpar),))], -1),
         assignment=crease.assignment, crease_id=crease_id)
     if len(cpar):
         fs = strips.face_slots[np.clip(corner_side, 0, 1), corner_face]  # (..., C, 4)
