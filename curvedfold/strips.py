@@ -122,6 +122,8 @@ class Strips:
     outline_param: np.ndarray
     assignment: str = "mountain"
     crease_id: int = 0
+    #: members whose ``crossing`` can hold a pair (None: any); the others are all False
+    tangled: np.ndarray | None = None
 
     # -- slot numbering ---------------------------------------------------------------
     @property
@@ -200,8 +202,14 @@ class Strips:
 
     @cached_property
     def crossings(self) -> np.ndarray:
-        """Number of crossing ruling pairs, (...)."""
-        return self.crossing.sum(axis=(-3, -2, -1))
+        """Number of crossing ruling pairs, (...); only the :attr:`tangled` members' rows of
+        the (..., 2, N+2, N+2) table are read."""
+        if self.tangled is None:
+            return self.crossing.sum(axis=(-3, -2, -1))
+        count = np.zeros(self.batch_shape, dtype=np.int64)
+        if np.any(self.tangled):
+            count[self.tangled] = self.crossing[self.tangled].sum(axis=(-3, -2, -1))
+        return count
 
     # -- one member as a compact Mesh -----------------------------------------------------
     def mesh(self, index=()) -> Mesh:
@@ -496,7 +504,7 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
         stray=stray.sum(axis=(-2, -1)), removed=removed,
         outline_param=np.concatenate([path_par, par[0], par[1],
                                       as_shape(cpar, shape + (len(cpar),))], -1),
-        assignment=crease.assignment, crease_id=crease_id)
+        assignment=crease.assignment, crease_id=crease_id, tangled=tangled | stray.any(axis=(-2, -1)))
     if len(cpar):
         fs = strips.face_slots[np.clip(corner_side, 0, 1), corner_face]  # (..., C, 4)
         src = np.take_along_axis(v2, fs.reshape(shape + (-1,))[..., None], -2).reshape(fs.shape + (2,))
