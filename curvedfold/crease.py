@@ -130,11 +130,11 @@ class Crease:
                 raise GeometryError(
                     f"expected at least 2 control values, got shape {a.shape}", field=name
                 )
-            if not np.all(np.isfinite(a)):
+            if not np.isfinite(a).all():
                 raise GeometryError("expected finite numbers, got NaN or infinity", field=name)
             ctrl[name] = a
         length = _readonly(length)
-        if not np.all(length > 0) or not np.all(np.isfinite(length)):
+        if not (length > 0).all() or not np.isfinite(length).all():
             raise GeometryError(f"expected a positive length in mm, got {length}", field="length")
         start = _readonly(start)
         if start.shape[-1:] != (2,):
@@ -302,7 +302,7 @@ class Crease:
                 alpha = np.arccos(np.clip(c, -1.0, 1.0))
                 dalpha = -dc / np.sin(alpha)
             bad = ~((c > 0) & (c < 1)) | ~np.isfinite(dalpha)
-            if np.any(bad):
+            if bad.any():
                 raise GeometryError(
                     "expected 0 < k2d / k < 1 (2.7: k2d = k cos(alpha), 0 < alpha < 90 degrees)"
                     f" at every sample, got k2d / k = {float(np.nan_to_num(c[bad].flat[0])):.6g}"
@@ -349,7 +349,7 @@ class Crease:
         else:
             k2d = k2d_s
         sin_a = np.sin(np.asarray(self.alpha_mid))[..., None] * np.exp(big_g)
-        if np.any(sin_a >= 1.0) or np.any(sin_a <= 0.0):
+        if (sin_a >= 1.0).any() or (sin_a <= 0.0).any():
             bad = (sin_a >= 1.0) | (sin_a <= 0.0)
             raise GeometryError(
                 "the ruling angles drive the folding angle to 90 degrees (6.14) at s = "
@@ -379,10 +379,10 @@ class Crease:
         p = self.params
         alpha_field = {"2d": "alpha", "3d": "alpha", "frames": "alpha", "curves": "k"}.get(self.mode, "alpha_mid")
         folded = as_shape(~self.flat[..., None], p["alpha"].shape)
-        if np.any(self.flat[..., None] & (p["tau"] != 0.0)):
+        if (self.flat[..., None] & (p["tau"] != 0.0)).any():
             raise GeometryError("a flat sheet (alpha = 0 everywhere) must have tau = 0", field="tau")
         bad = ~((p["alpha"] > 0) & (p["alpha"] < np.pi / 2)) & folded
-        if np.any(bad):
+        if bad.any():
             raise GeometryError(
                 "expected 0 < alpha < 90 degrees at every sample (a valley is assignment = "
                 f"'valley', not a negative alpha), got {np.degrees(p['alpha'][bad].flat[0]):.6g}"
@@ -390,11 +390,11 @@ class Crease:
                 field=alpha_field,
             )
         for name, value in p.items():
-            if not np.all(np.isfinite(value)):
+            if not np.isfinite(value).all():
                 raise GeometryError(f"{name} is not finite at s = {self._where(~np.isfinite(value))}")
         g = self._gauss
         outside = (np.abs(g["alpha"] - np.pi / 4) >= np.pi / 4) & ~self.flat[..., None]
-        if not all(np.all(np.isfinite(v)) for v in g.values()) or np.any(outside):
+        if not all(np.isfinite(v).all() for v in g.values()) or outside.any():
             raise GeometryError(
                 "alpha leaves (0, 90) degrees between samples; use more samples or smoother"
                 " control values",

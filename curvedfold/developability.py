@@ -189,46 +189,43 @@ def _cost_a(st: Strips, P2: np.ndarray, Q2: np.ndarray) -> np.ndarray:
     return crossing_areas(o0, y0, o1, y1, spokes[..., None, :]).sum(axis=(-2, -1))
 
 
-def _strip_corner_rings(st: Strips):
-    """Rings of the faces of ``st`` that hold paper corners (the only faces that are not
-    quads or end triangles): ``groups`` and ``plane`` for :func:`face_figures` over the
-    members' vertex slots one after another, and the faces' ``(member, side, f)``."""
-    n1, n_path = st.samples + 1, st.n_path
-    side = st.corner_side.reshape(-1, st.corner_side.shape[-1])
-    face = st.corner_face.reshape(side.shape)
-    w = st.corner_w.reshape(side.shape)
-    m_c, c_c = np.nonzero(side >= 0)
-    if not len(m_c):
-        return [], np.zeros((0, 3), dtype=np.int64), (m_c, m_c, m_c)
-    key = (m_c * 2 + side[m_c, c_c]) * n1 + face[m_c, c_c]
-    rows, inverse = np.unique(key, return_inverse=True)
-    m, rest = np.divmod(rows, 2 * n1)
-    s, f = np.divmod(rest, n1)
-    a, b = st.a.ravel()[m], st.b.ravel()[m]
-    n_c = side.shape[-1]
-    # the corners of each face in ring order: left rings run against the outline
-    order_key = np.full((len(rows), n_c), np.inf)
-    order_key[inverse, c_c] = np.where(side[m_c, c_c] == 0, -w[m_c, c_c], w[m_c, c_c])
-    order = np.argsort(order_key, axis=-1, kind="stable")
-    corners = np.where(np.isfinite(np.take_along_axis(order_key, order, -1)), st.corner(order), -1)
+def _add_paper_corners(st: Strips, flatness, isometry, sizes, normal) -> None:
+    """Add the paper corners to the faces that hold them, in place: a corner's pairs with
+    the face's quad vertices and with the face's other corners (isometry), its height over
+    the face's plane (flatness), and one more vertex in the face's size. A ring's figure is
+    the largest over its pairs and vertices, so these maxima with the quad's are the ring's
+    figures exactly. ``normal`` (3, ..., 2, N+1): the faces' unit normals."""
+    held = st.corner_side >= 0                                                           # (..., C)
+    if not held.any():
+        return
+    shape, n1, n_c = st.batch_shape, st.samples + 1, held.shape[-1]
+    side, face = np.where(held, st.corner_side, 0), st.corner_face
+    quad = st.face_slots[side, face].reshape(shape + (n_c * 4, 1))                      # their quads
+    q2 = np.take_along_axis(st.x2d, quad, -2).reshape(shape + (n_c, 4, 2))
+    q3 = np.take_along_axis(st.x3d, quad, -2).reshape(shape + (n_c, 4, 3))
+    c2, c3 = st.x2d[..., st.corner(0):, :], st.x3d[..., st.corner(0):, :]               # (..., C, d)
 
-    def q(p):
-        return np.where((p == a) | (p == b + 2), p, (1 + s) * n_path + p)
+    def iso(e2, e3):
+        d3 = np.sqrt(e3[..., 0] * e3[..., 0] + e3[..., 1] * e3[..., 1] + e3[..., 2] * e3[..., 2])
+        return np.abs(d3 - np.sqrt(e2[..., 0] * e2[..., 0] + e2[..., 1] * e2[..., 1]))
 
-    lead = (m * st.x2d.shape[-2])[:, None]
-    left = s == 0
-    first = np.stack([np.where(left, f, f + 1), np.where(left, f + 1, f), np.where(left, q(f + 1), q(f))], -1)
-    last = np.where(left, q(f), q(f + 1))[:, None]
-    table = np.concatenate([first, corners, last], -1)
-    keep = table >= 0
-    keep[:, -1] &= table[:, -1] != table[:, 0]
-    keep[:, 2] &= table[:, 2] != table[:, 1]
-    table = table + lead
-    sizes = keep.sum(-1)
-    groups = [(fs, table[fs][keep[fs]].reshape(len(fs), int(size)))
-              for size in np.unique(sizes) for fs in [np.flatnonzero(sizes == size)]]
-    plane = np.stack([f, f + 1, np.where(f > a, q(f), q(f + 1))], -1) + lead
-    return groups, plane, (m, s, f)
+    worst = iso(c2[..., None, :] - q2, c3[..., None, :] - q3).max(-1)                   # (..., C)
+    row = side * n1 + face                                                               # face of each corner
+    together = (held[..., :, None] & held[..., None, :] & (row[..., :, None] == row[..., None, :])
+                & ~np.eye(n_c, dtype=bool))
+    if together.any():
+        pair = iso(c2[..., :, None, :] - c2[..., None, :, :], c3[..., :, None, :] - c3[..., None, :, :])
+        worst = np.maximum(worst, np.where(together, pair, 0.0).max(-1))
+    n = np.moveaxis(normal.reshape((3,) + shape + (2 * n1,)), 0, -1)                     # (..., 2(N+1), 3)
+    n = np.take_along_axis(n, row[..., None], -2)                                        # (..., C, 3)
+    o = np.take_along_axis(st.x3d, face[..., None], -2)                                  # P_f (the plane's origin)
+    rel = c3 - o
+    height = np.abs(rel[..., 0] * n[..., 0] + rel[..., 1] * n[..., 1] + rel[..., 2] * n[..., 2])
+    members = int(np.prod(shape, dtype=int))
+    at = (np.arange(members).reshape(shape + (1,)) * (2 * n1) + row)[held]
+    np.maximum.at(isometry.reshape(-1), at, worst[held])
+    np.maximum.at(flatness.reshape(-1), at, height[held])
+    np.add.at(sizes.reshape(-1), at, 1)
 
 
 def _corner(u0, u1, u2, w0, w1, w2):
@@ -302,16 +299,7 @@ def strip_face_figures(st: Strips) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     sizes = np.where(active, 4 - ((f == st.a[..., None, None]) | (f == st.b[..., None, None] + 1)), 0)
     sizes = np.broadcast_to(sizes, shape + (2, n1)).copy()
 
-    groups, plane, (m, s, fc) = _strip_corner_rings(st)
-    if len(plane):
-        members = int(np.prod(shape, dtype=int))
-        _, flat_c, iso_c = face_figures(st.x2d.reshape(-1, 2), st.x3d.reshape(-1, 3), groups, plane,
-                                        np.zeros(members * st.x2d.shape[-2], dtype=bool))
-        flat2, iso2, size2 = (x.reshape(members, 2, n1) for x in (flatness, isometry, sizes))
-        flat2[m, s, fc] = flat_c
-        iso2[m, s, fc] = iso_c
-        for fs, ring in groups:
-            size2[m[fs], s[fs], fc[fs]] = ring.shape[1]
+    _add_paper_corners(st, flatness, isometry, sizes, normal)
 
     # angle sums (6.19) at the crease vertices: the corners of the faces before and after
     back2, back3 = p2[..., :-2] - p2[..., 1:-1], p3[..., :-2] - p3[..., 1:-1]            # P_p-1 - P_p

@@ -142,11 +142,11 @@ class FoldModel:
         """Left and right rulings, clipped to the paper outline."""
         c = self.crease
         beta_l, beta_r = ruling_angles(c.k, c.tau, c.alpha, c.dalpha)
-        if np.any(c.flat):  # flat sheet: any ruling works (DESIGN.md); take the given ones
+        if c.flat.any():  # flat sheet: any ruling works (DESIGN.md); take the given ones
             flat = c.flat[..., None]
             beta_l = np.where(flat, self.flat_beta[0], beta_l)
             beta_r = np.where(flat, self.flat_beta[1], beta_r)
-        if self.method == "exact" and c.mode == "rectified" and np.any(c.eliminated):
+        if self.method == "exact" and c.mode == "rectified" and c.eliminated.any():
             beta_l, beta_r = (_fan(beta, c.eliminated) for beta in (beta_l, beta_r))
         mirror = np.array([1.0, 1.0, -1.0]) if c.assignment == "valley" else np.ones(3)
         t, n, b = (np.asarray(v) * mirror for v in (c.T, c.N, c.B))  # back to the mountain frame
@@ -156,7 +156,7 @@ class FoldModel:
         shape = np.broadcast_shapes(d2[0].shape, d2[1].shape)
         length, param = self.paper.cast(np.asarray(c.X2d)[..., None, :, :],
                                         np.stack([as_shape(d, shape) for d in d2], -3))
-        if np.any(inside[..., None, :] & ~np.isfinite(length)):
+        if (inside[..., None, :] & ~np.isfinite(length)).any():
             raise GeometryError("a ruling finds no outline to end on", field="paper")
         length = np.where(inside[..., None, :], length, 0.0)
         param = np.where(inside[..., None, :], param, 0.0)
@@ -182,7 +182,7 @@ class FoldModel:
         left, right = self.rulings
         x, rl, rr, t, margin = fold_exactly(c.X2d, c.T2d, left.direction_2d, right.direction_2d,
                                             c.X, c.T, left.direction_3d, right.direction_3d, c.middle)
-        if np.any(c.flat):  # the flat sheet is its pattern, exactly (cones tangent everywhere)
+        if c.flat.any():  # the flat sheet is its pattern, exactly (cones tangent everywhere)
             flat = c.flat[..., None, None]
             x, t = np.where(flat, c.X, x), np.where(flat, c.T, t)
             rl = np.where(flat, left.direction_3d, rl)

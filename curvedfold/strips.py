@@ -72,12 +72,12 @@ def inside_range(inside: np.ndarray, cid: int = 0) -> tuple[np.ndarray, np.ndarr
     a = np.argmax(inside, axis=-1)
     b = n - 1 - np.argmax(inside[..., ::-1], axis=-1)
     field = f"crease[{cid}]"
-    if np.any(count == 0):
+    if (count == 0).any():
         raise GeometryError("the crease never enters the paper", field=field)
-    if np.any(count != b - a + 1):
+    if (count != b - a + 1).any():
         raise GeometryError("the crease leaves the paper and enters it again; only one stretch"
                             " of a crease may lie on the sheet", field=field)
-    if np.any(count < 2):
+    if (count < 2).any():
         raise GeometryError("fewer than 2 crease samples lie on the paper", field=field)
     return a, b
 
@@ -207,7 +207,7 @@ class Strips:
         if self.tangled is None:
             return self.crossing.sum(axis=(-3, -2, -1))
         count = np.zeros(self.batch_shape, dtype=np.int64)
-        if np.any(self.tangled):
+        if self.tangled.any():
             count[self.tangled] = self.crossing[self.tangled].sum(axis=(-3, -2, -1))
         return count
 
@@ -387,7 +387,7 @@ def _crease_ends(paper, x2d, x3d, t2d, t3d, a, b):
     d2 = np.where(cut[..., None], _take(x2d, outer_c) - p2, sign * _take(t2d, inner))
     d3 = np.where(cut[..., None], _take(x3d, outer_c) - p3, sign * _take(t3d, inner))
     t, param = paper.cast(p2, d2, t_max=np.where(cut, 1.0 + 1e-12, np.inf))
-    if not np.all(np.isfinite(t)):
+    if not np.isfinite(t).all():
         raise GeometryError("could not find where the crease meets the outline", field="crease")
     e2, e3 = p2 + t[..., None] * d2, p3 + t[..., None] * d3
     return ((e2[..., 0, :], e3[..., 0, :], param[..., 0], cut[..., 0]),
@@ -470,12 +470,12 @@ def build_strips(crease, left, right, paper, *, crease_id: int = 0, x3d=None, t3
                       np.diff(w, axis=-1) > 0, True).all(axis=(-2, -1))
     crossing = np.zeros(shape + (2, n + 2, n + 2), dtype=bool)
     tangled = ~rising  # only members whose spoke order is not monotone can have crossings
-    if np.any(tangled):
+    if tangled.any():
         wt, st_ = w[tangled], spoke[tangled]
         later = slot[:, None] < slot[None, :]
         crossing[tangled] = (st_[:, None, :, None] & st_[:, None, None, :] & later
                              & (wt[..., :, None] > wt[..., None, :] + _EPS))
-    if np.any(stray):  # a ruling ends on the other side's arc: it crossed the crease path
+    if stray.any():  # a ruling ends on the other side's arc: it crossed the crease path
         crossing = _exact_crossings(crossing, stray, path2, ends2, a, b)
 
     # paper corners: the side and face that hold them
