@@ -2,6 +2,7 @@
 
     python benchmarks/run.py            # the full table
     python benchmarks/run.py --quick    # a smoke run with few repeats
+    python benchmarks/run.py --core     # only the table against the C++ core
 
 Prints a table of median wall times measured in this run, and the ratios.
 """
@@ -40,6 +41,44 @@ def median_ms(fn, repeats: int) -> float:
         fn()
         times.append(time.perf_counter() - t)
     return 1e3 * statistics.median(times)
+
+
+def best_cpu_ms(fn, repeats: int) -> float:
+    """Smallest CPU time (``time.process_time``) of ``repeats`` calls, ms: on a loaded
+    machine the least disturbed run, not the time other processes took."""
+    fn()
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t)
+    return 1e3 * best
+
+
+def core_rows(rep: int) -> list[tuple]:
+    """(samples, single build median wall ms, best CPU ms, batch-of-100 per model median wall
+    ms, best CPU ms) for the table against the C++ core."""
+    out = []
+    for n in CPP_CORE_US:
+        members = batch_members(100, n)
+        reps = max(3, rep // 3) if n < 1000 else max(3, rep // 6)
+        out.append((n, median_ms(lambda n=n: full_build(n), rep), best_cpu_ms(lambda n=n: full_build(n), rep),
+                    median_ms(lambda m=members: batched_reports(*m), reps) / 100,
+                    best_cpu_ms(lambda m=members: batched_reports(*m), reps) / 100))
+    return out
+
+
+def print_core(rows) -> None:
+    print("against the C++ core (issue 17's figures; target: single build <= 5x at N=100 and <= 1.5x at"
+          " N=1000, batch per model <= 1x); median wall time, and in brackets the best CPU time")
+    print(f"{'samples':>7}  {'C++ [us]':>9}  {'single build [us]':>24}  {'ratio':>13}  "
+          f"{'batch of 100, per model [us]':>28}  {'ratio':>13}")
+    for n, single, single_cpu, per_model, per_model_cpu in rows:
+        c = CPP_CORE_US[n]
+        print(f"{n:>7}  {c:>9.0f}  {1e3 * single:>13.0f} ({1e3 * single_cpu:>7.0f})"
+              f"  {1e3 * single / c:>5.2f}x ({1e3 * single_cpu / c:>4.2f}x)"
+              f"  {1e3 * per_model:>17.0f} ({1e3 * per_model_cpu:>7.0f})"
+              f"  {1e3 * per_model / c:>5.2f}x ({1e3 * per_model_cpu / c:>4.2f}x)")
 
 
 def crease(samples, k2d=None, alpha_deg=None):
@@ -223,8 +262,14 @@ def rotational_keyframe(design):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few repeats, for a smoke test")
+    ap.add_argument("--core", action="store_true", help="only the table against the C++ core")
     args = ap.parse_args(argv)
     rep = 3 if args.quick else 31
+    if args.core:
+        print(f"curvedfold {cf.__version__}, Python {platform.python_version()}, numpy {np.__version__},"
+              f" {platform.machine()}")
+        print_core(core_rows(rep))
+        return 0
     rows = []
     for n in (20, 100, 1000):
         lib = median_ms(lambda n=n: full_build(n), rep)
@@ -276,12 +321,7 @@ def main(argv=None) -> int:
                      median_ms(lambda: fit_model(model, d["uv"], d["xyz"], sc.uv, sc.points), max(1, rep // 10)),
                      float("nan")))
 
-    cpp_rows = []
-    for n in CPP_CORE_US:
-        single = median_ms(lambda n=n: full_build(n), rep)
-        members = batch_members(100, n)
-        per_model = median_ms(lambda m=members: batched_reports(*m), max(3, rep // 3)) / 100
-        cpp_rows.append((n, single, per_model))
+    cpp_rows = core_rows(rep)
 
     import subprocess
     import tempfile
@@ -321,14 +361,7 @@ def main(argv=None) -> int:
     print(f"sweep of {n_sweep} designs over crease[0] control values: batch axis {chunked:.2f} s,"
           f" one model at a time {single:.2f} s ({single / chunked:.1f}x)")
     print()
-    print("against the C++ core (issue 17's figures; target: single build <= 5x at N=100 and <= 1.5x at"
-          " N=1000, batch per model <= 1x)")
-    print(f"{'samples':>7}  {'C++ [us]':>9}  {'single build [us]':>17}  {'ratio':>6}  "
-          f"{'batch of 100, per model [us]':>28}  {'ratio':>6}")
-    for n, single, per_model in cpp_rows:
-        c = CPP_CORE_US[n]
-        print(f"{n:>7}  {c:>9.0f}  {1e3 * single:>17.0f}  {1e3 * single / c:>5.2f}x  {1e3 * per_model:>28.0f}"
-              f"  {1e3 * per_model / c:>5.2f}x")
+    print_core(cpp_rows)
     print()
     for name, lib, base in rows:
         if np.isnan(base):
