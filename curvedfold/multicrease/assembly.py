@@ -9,6 +9,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import split
 
+from ..broadphase import box_pairs
 from ..errors import GeometryError
 from ..mesh import Mesh, triangulate
 from ..geometry import rigid_fit
@@ -29,8 +30,41 @@ def _flat_polygons(geom) -> list:
     return [p for g in getattr(geom, "geoms", []) for p in _flat_polygons(g)]
 
 
+def _next(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, -1, axis=0)`` without its per-call overhead (called per face)."""
+    return np.concatenate([a[1:], a[:1]])
+
+
 def _signed_area(p: np.ndarray) -> float:
-    return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.sum(x * _next(y) - _next(x) * y))
+
+
+def _edges_on_segments(p, q, a, b, tol: float) -> np.ndarray:
+    """For edges ``p -> q`` (E, 2), the first segment ``a -> b`` (S, 2) that both ends and
+    the middle of the edge lie within ``tol`` of, or -1, (E,). Only the pairs whose boxes
+    overlap (the segment's grown by ``tol``) are measured (:func:`curvedfold.broadphase.box_pairs`),
+    never an edges-times-segments table."""
+    n_e = len(p)
+    seg = np.full(n_e, len(a), dtype=np.int64)
+    if not n_e or not len(a):
+        return np.full(n_e, -1, dtype=np.int64)
+    e = b - a
+    ee = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+    mid = 0.5 * (p + q)
+    lo = np.concatenate([np.minimum(p, q), np.minimum(a, b) - tol])
+    hi = np.concatenate([np.maximum(p, q), np.maximum(a, b) + tol])
+
+    def dist(x, s):
+        lam = np.clip(np.einsum("kj,kj->k", x - a[s], e[s]) / ee[s], 0, 1)
+        return np.linalg.norm(a[s] + lam[:, None] * e[s] - x, axis=1)
+
+    for pairs in box_pairs(lo, hi):
+        pairs = pairs[(pairs[:, 0] < n_e) & (pairs[:, 1] >= n_e)]      # an edge and a segment
+        k, s = pairs[:, 0], pairs[:, 1] - n_e
+        on = (dist(p[k], s) <= tol) & (dist(q[k], s) <= tol) & (dist(mid[k], s) <= tol)
+        np.minimum.at(seg, k[on], s[on])
+    return np.where(seg < len(a), seg, -1)
 
 
 class _Assembly:
@@ -186,6 +220,8 @@ class _Assembly:
         out_area = shapely.area(shapely.intersection(polys, beyond))
         small = self.tol * self.tol * 1e2
         remove, kept, add = [], [], []
+        across = np.flatnonzero((out_area > small) & (area - out_area > small))
+        clipped = dict(zip(across.tolist(), shapely.intersection(polys[across], keep)))   # one GEOS call
         for k, (f, a, ob) in enumerate(zip(faces, area, out_area)):
             if ob <= small:
                 kept.append(f)
@@ -193,8 +229,7 @@ class _Assembly:
             remove.append(f)
             if a - ob <= small:
                 continue
-            clipped = shapely.intersection(polys[k], keep)
-            for geom in _flat_polygons(clipped):
+            for geom in _flat_polygons(clipped[k]):
                 if geom.area <= small:
                     continue
                 ring = self._snap(np.asarray(geom.exterior.coords)[:-1], self.faces[f], path2, path_ids, line)
@@ -205,8 +240,8 @@ class _Assembly:
             self._add_face_like(f, ring)
         self._remove(remove)
         shift = len(remove)
-        return [f - sum(1 for r in remove if r < f) for f in kept] + list(
-            range(first_new - shift, len(self.faces)))
+        before = np.searchsorted(np.sort(np.asarray(remove, dtype=np.int64)), kept)   # removed faces before f
+        return [f - int(n) for f, n in zip(kept, before)] + list(range(first_new - shift, len(self.faces)))
 
     def _snap(self, coords, ring, path2, path_ids, line) -> np.ndarray:
         """Vertex ids of a clipped ring: face and path vertices where the point is one, else
@@ -228,7 +263,7 @@ class _Assembly:
             if d[j] <= 10 * self.tol:
                 out.append(int(cand[j]))
                 continue
-            a2, b2 = self.v2[ring], self.v2[np.roll(ring, -1)]
+            a2, b2 = self.v2[ring], self.v2[_next(ring)]
             e = b2 - a2
             lam = np.clip(np.einsum("ij,ij->i", q - a2, e) / np.einsum("ij,ij->i", e, e), 0, 1)
             gap = np.linalg.norm(a2 + lam[:, None] * e - q, axis=1)
@@ -279,21 +314,12 @@ class _Assembly:
         remap[used] = np.arange(len(used))
         rings = [remap[r] for r in self.faces]
         v2, v3 = self.v2[used], self.v3[used]
-        pairs = np.concatenate([np.c_[r, np.roll(r, -1)] for r in rings])
+        pairs = np.concatenate([np.stack([r, _next(r)], -1) for r in rings])
         pairs = np.sort(pairs, axis=1)
         edges, count = np.unique(pairs, axis=0, return_counts=True)
         # label edges by the crease segments they lie on
-        p, q = v2[edges[:, 0]], v2[edges[:, 1]]
-        a, b = self.seg_a, self.seg_b
-        e = b - a
-        ee = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
-
-        def dist(x):
-            lam = np.clip(np.einsum("ksj,sj->ks", x[:, None, :] - a[None], e) / ee, 0, 1)
-            return np.linalg.norm(a[None] + lam[..., None] * e[None] - x[:, None, :], axis=2)
-
-        on = (dist(p) <= 10 * self.tol) & (dist(q) <= 10 * self.tol) & (dist(0.5 * (p + q)) <= 10 * self.tol)
-        seg = np.where(on.any(axis=1), np.argmax(on, axis=1), -1)
+        seg = _edges_on_segments(v2[edges[:, 0]], v2[edges[:, 1]], np.asarray(self.seg_a),
+                                 np.asarray(self.seg_b), 10 * self.tol)
         boundary = count == 1
         n_e = len(edges)
         assignment = np.where(boundary, "B", "F").astype(object)
@@ -302,9 +328,9 @@ class _Assembly:
         angle = np.zeros(n_e)
         face_of_edge = {}
         for f, r in enumerate(rings):
-            for u, v in zip(r, np.roll(r, -1)):
+            for u, v in zip(r.tolist(), _next(r).tolist()):
                 face_of_edge.setdefault((min(u, v), max(u, v)), f)
-        fc = np.array([self.crease[face_of_edge[(int(u), int(v))]] for u, v in edges])
+        fc = np.array([self.crease[face_of_edge[(u, v)]] for u, v in edges.tolist()], dtype=np.int64)
         crease[~boundary] = fc[~boundary]
         hit = seg >= 0
         assignment[hit] = np.array(self.seg_letter, dtype=object)[seg[hit]]
