@@ -116,6 +116,19 @@ def test_depth_image_matches_the_surface_and_its_noise(one_crease, rig):
     assert np.median(d) < 0.4 and np.percentile(d, 95) < 1.0  # quantised to 1 mm
 
 
+def test_casting_in_chunks_hits_what_casting_at_once_hits(one_crease, rig):
+    from curvedfold.rgbd import render
+
+    mesh = one_crease.mesh()
+    tri = synth._camera_triangles(mesh, synth.default_pose(mesh, rig.depth))
+    rays = render.pixel_rays(rig.depth, supersample=2)
+    whole = render.cast(tri, rays, cells=render.cells_for(rig.depth, 2))
+    parts = render.cast_in_chunks(tri, rays, cells=render.cells_for(rig.depth, 2), chunk=10_000)
+    assert (whole.triangle >= 0).mean() > 0.2  # the sheet fills a quarter of the frame
+    for name in ("triangle", "point", "barycentric", "cos_incidence"):
+        assert np.array_equal(getattr(whole, name), getattr(parts, name)), name
+
+
 # -- detection and naming -------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def flat_capture(one_crease, rig):

@@ -20,7 +20,7 @@ from .calibrate import board_points
 from .camera import Camera, Rig, look_at, rotation_from_vector
 from .locate import on_mesh
 from .pattern import PAPER_RGB, DotPattern, texture
-from .render import cast, cells_for, nearest_hit, pixel_rays
+from .render import cast, cast_in_chunks, cells_for, nearest_hit, pixel_rays
 
 __all__ = ["Capture", "Settings", "board_views", "capture", "checkerboards", "default_pose", "depth_pose"]
 
@@ -113,7 +113,8 @@ def render_colour(mesh, texture_image, to_pixel, camera: Camera, pose, settings:
 
     s = settings.supersample
     rays = pixel_rays(camera, supersample=s)
-    hits = cast(_camera_triangles(mesh, pose), rays, cells=cells_for(camera, s))
+    hits = cast_in_chunks(_camera_triangles(mesh, pose), rays, cells=cells_for(camera, s))
+    del rays
     tri = hits.triangle.ravel()
     hit = tri >= 0
     uv = np.einsum("pi,pij->pj", hits.barycentric.reshape(-1, 3)[hit],
