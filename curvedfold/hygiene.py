@@ -26,6 +26,14 @@ each a function of its own:
    thinnest triangle is thickest (largest smallest altitude), so no straight corner gives a
    zero-area triangle, no nearly straight vertex is left with two edges, and no sliver is made
    that the face's own shape does not force.
+5. :func:`bend_angles` -- every edge that is flat in the pattern but bent in the folded state
+   (a ruling: the surface between two rulings is a plane, so the surface's bending is carried
+   by the ruling edges, a fraction of a degree each) gets its 3D dihedral angle as its fold
+   angle and ``M`` or ``V`` by its sign (FOLD: the sign of a fold angle matches its
+   assignment); its kind stays (``"ruling"``, ``"diagonal"``). An edge bent by less than
+   FLAT_DEG stays ``F`` with fold angle 0. So every edge's fold angle is the folded state's own dihedral angle, and
+   a consumer that folds to the file's angles (Origami Simulator) has curvedfold's folded state
+   as a rest state; written ``F``, Origami Simulator pulls the rulings flat (target angle 0).
 
 :func:`figures` measures what the steps are for: shortest edge, smallest face angle, thinnest
 triangle, straight corners, droppable vertices, one-face creases.
@@ -39,7 +47,8 @@ import numpy as np
 
 from .mesh import Mesh
 
-__all__ = ["MIN_EDGE_MM", "clean", "weld", "cut_slits", "merge_short_edges", "triangulate", "figures"]
+__all__ = ["MIN_EDGE_MM", "FLAT_DEG", "clean", "weld", "cut_slits", "merge_short_edges", "triangulate",
+           "bend_angles", "dihedral_angles", "figures"]
 
 #: the default shortest edge of an exported crease pattern, mm (Origami Simulator merges SVG
 #: vertices closer than 0.3 mm, and its solver's time step follows the shortest edge)
@@ -49,11 +58,14 @@ WELD_MM = 1e-6
 #: a vertex with two edges turning by less than this (degrees) is dropped by Origami
 #: Simulator (|cos + 1| < 0.01, about 8.1 degrees); corners straighter than this are "straight"
 STRAIGHT_DEG = 10.0
+#: an edge of the pattern bent by less than this in the folded state (degrees) is flat: F, 0
+FLAT_DEG = 1e-3
 
 
 def clean(mesh: Mesh, *, min_edge_mm: float = MIN_EDGE_MM) -> Mesh:
-    """The mesh as consumers need it: welded, slits cut, short edges merged, triangulated."""
-    return triangulate(merge_short_edges(cut_slits(weld(mesh)), min_edge_mm=min_edge_mm))
+    """The mesh as consumers need it: welded, slits cut, short edges merged, triangulated, and
+    every bent edge's fold angle its dihedral angle in the folded state."""
+    return bend_angles(triangulate(merge_short_edges(cut_slits(weld(mesh)), min_edge_mm=min_edge_mm)))
 
 
 # -- helpers -------------------------------------------------------------------------------
@@ -396,6 +408,51 @@ def triangulate(mesh: Mesh) -> Mesh:
         edge_kind=np.r_[mesh.edge_kind, np.full(n_d, "diagonal")],
         edge_crease=np.r_[mesh.edge_crease, np.full(n_d, -1)].astype(np.int64),
         edge_fold_angle=np.r_[mesh.edge_fold_angle, np.zeros(n_d)])
+
+
+# -- 5. bend angles ----------------------------------------------------------------------
+
+def dihedral_angles(mesh: Mesh) -> np.ndarray:
+    """The fold angle (degrees, FOLD's sign: positive valley, negative mountain) of every edge
+    in the folded state: the signed angle between the 3D normals of its two faces (oriented
+    counter-clockwise in the pattern), NaN for an edge without a face on each side. A face's
+    normal is that of its first three vertices (the faces are triangles after
+    :func:`triangulate`)."""
+    rings = _rings(mesh)
+    p = mesh.vertices_3d
+    left: dict[tuple[int, int], int] = {}
+    for f, r in enumerate(rings):
+        for a, b in zip(r, r[1:] + r[:1]):
+            left[(a, b)] = f
+    tri = np.array([r[:3] for r in rings], dtype=np.int64).reshape(-1, 3)
+    n = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    out = np.full(len(mesh.edges), np.nan)
+    for k, (a, b) in enumerate(mesh.edges.tolist()):
+        f1, f2 = left.get((a, b)), left.get((b, a))
+        if f1 is None or f2 is None:
+            continue
+        e = p[b] - p[a]
+        e = e / max(float(np.linalg.norm(e)), 1e-300)
+        # the face left of a->b turning towards the face right of it: positive = valley
+        out[k] = -np.degrees(np.arctan2(np.cross(n[f1], n[f2]) @ e, n[f1] @ n[f2]))
+    return out
+
+
+def bend_angles(mesh: Mesh, *, flat_deg: float = FLAT_DEG) -> Mesh:
+    """Every ``F`` edge with a face on each side gets its dihedral angle in the folded state
+    (:func:`dihedral_angles`) as its fold angle, and ``M``/``V`` by the sign, where it is bent
+    by ``flat_deg`` or more; its kind is kept (``"ruling"``, ``"diagonal"``: a diagonal of a
+    face that is not planar in the folded state, up to 5 degrees where short edges were
+    merged near the creases of three-creases and added-optimize, carries that bend too)."""
+    if not len(mesh.edges):
+        return mesh
+    angle = dihedral_angles(mesh)
+    bent = (mesh.edge_assignment == "F") & np.isfinite(angle) & (np.abs(np.nan_to_num(angle)) >= flat_deg)
+    if not bent.any():
+        return mesh
+    return replace(mesh, edge_assignment=np.where(bent, np.where(angle < 0, "M", "V"), mesh.edge_assignment),
+                   edge_fold_angle=np.where(bent, angle, mesh.edge_fold_angle))
 
 
 # -- figures -----------------------------------------------------------------------------

@@ -118,6 +118,32 @@ def test_fold_and_svg_files_carry_the_hygienic_mesh(one_crease, tmp_path):
     assert svg.count("<line ") == len(e)
 
 
+def test_every_edge_folds_to_its_own_dihedral_angle_in_the_folded_state(one_crease):
+    """The file's fold angles are its folded state's: a consumer that folds every edge to its
+    edges_foldAngle (Origami Simulator; F edges to 0) rests in curvedfold's 3D. The rulings carry
+    the surfaces' bending (about 0.7 degrees each on one-crease) and are M/V with that angle,
+    kind still "ruling"; the sign of every fold angle matches its assignment (FOLD)."""
+    doc = json.loads(to_bytes(one_crease, "fold"))
+    mesh = hygiene.clean(one_crease.mesh())
+    angle = hygiene.dihedral_angles(mesh)
+    fold = np.asarray(doc["edges_foldAngle"])
+    asg = np.asarray(doc["edges_assignment"])
+    kind = np.asarray(doc["curvedfold:edges_kind"])
+    inner = asg != "B"
+    assert np.isfinite(angle[inner]).all()
+    crease = kind == "crease"
+    # a crease keeps 2 alpha of the smooth model: the discrete dihedral is within 0.1 deg (0.06 at
+    # the half-length end segments, 0.003 elsewhere)
+    assert np.abs(fold[crease] - angle[crease]).max() < 0.1
+    rest = inner & ~crease
+    bent = rest & (asg != "F")
+    assert np.abs(fold[bent] - angle[bent]).max() < 1e-9
+    assert np.abs(angle[rest & (asg == "F")]).max() < hygiene.FLAT_DEG
+    ruling = kind == "ruling"
+    assert set(asg[ruling]) == {"M", "V"} and 0.5 < np.abs(fold[ruling]).mean() < 1.0
+    assert (fold[asg == "M"] < 0).all() and (fold[asg == "V"] > 0).all() and (fold[asg == "F"] == 0).all()
+
+
 def test_cli_min_edge_option(tmp_path):
     from pathlib import Path
 

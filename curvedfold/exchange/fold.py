@@ -1,9 +1,13 @@
 """FOLD 1.2 (JSON): the crease pattern as key frame, the folded state in file_frames.
 
 Key frame: ``frame_classes ["creasePattern"]``, ``frame_attributes ["2D"]``,
-``frame_unit "mm"``, ``edges_assignment`` B/M/V/F (rulings are F: Origami
-Simulator leaves U and J unconstrained), ``edges_foldAngle`` in degrees
-(2 alpha, negative for mountains), ``faces_vertices`` counter-clockwise.
+``frame_unit "mm"``, ``edges_assignment`` B/M/V/F, ``edges_foldAngle`` in degrees
+(positive valley, negative mountain; a crease's is 2 alpha), ``faces_vertices``
+counter-clockwise. Every edge's fold angle is its dihedral angle in the folded state
+(``file_frames[0]``): the rulings, which carry the bending of the surfaces between them, are
+``M``/``V`` with their own small angles (kind ``ruling`` in ``curvedfold:edges_kind``; F only
+where flat), since Origami Simulator folds every edge to its ``edges_foldAngle`` (F edges to 0)
+and leaves U and J unconstrained.
 ``file_frames[0]`` is the folded state (``foldedForm``, ``3D``, parent 0,
 inheriting the topology). Custom keys carry curvedfold's labels.
 
@@ -123,6 +127,9 @@ def motion_document(motion, *, min_edge_mm=None) -> dict:
         if same:
             frame["frame_inherit"] = True
             frame["edges_foldAngle"] = [round(float(a), 12) for a in mesh.edge_fold_angle]
+            if not np.array_equal(mesh.edge_assignment, key.edge_assignment):
+                # a ruling bent the other way or not at all in this frame (hygiene.bend_angles)
+                frame["edges_assignment"] = mesh.edge_assignment.tolist()
         else:
             frame.update({
                 "frame_inherit": False,

@@ -70,7 +70,10 @@ window.__cf = {
     return worst;
   },
   async settle(plan) {
-    // plan: {percents: [...], steps_per_percent, budget, tol} ; tol is a displacement per CHUNK steps
+    // plan: {percents: [...], steps_per_percent, budget, tol, settings} ; tol is a displacement per
+    // CHUNK steps; settings: the app's simulation settings (globals, as its sliders set them)
+    for (const [k, v] of Object.entries(plan.settings || {})) globals[k] = v;
+    globals.materialHasChanged = true; globals.creaseMaterialHasChanged = true;
     const orig = this.original(), beams = this.beams();
     const size = Math.max(...orig) - Math.min(...orig);
     let prev = this.positions(), steps = 0, nan_at = null, moved = null, history = [];
@@ -123,17 +126,28 @@ def _import_steps(path: Path) -> list[dict]:
     return steps
 
 
+#: the app's Damping slider (``globals.percentDamping``, 0.01-0.5, default 0.45) for the tier.
+#: Origami Simulator damps every beam at that fraction of its axial critical damping, and the
+#: damping acts on any relative velocity of a beam's ends, so a flap turning rigidly about a
+#: crease is damped too: at 0.45 the fold creeps towards its rest state with a time constant
+#: of about 3e4 steps on a 200 mm sheet (one-crease: 22 mm RMS after 12,000 steps, 10 mm after
+#: 60,000). The rest state (every force zero) does not depend on the damping; at 0.03 the same
+#: file reaches it in 15,000-20,000 steps (docs/origami-simulator.md).
+DAMPING = 0.03
+
+
 def fold_in_simulator(browser, base_url: str, path: Path, *, percents=(0.25, 0.5, 0.75, 1.0),
                       steps_per_percent: int = 2000, budget: int = 40000, tol: float = 2e-6,
-                      screenshot: Path | None = None) -> dict:
+                      damping: float | None = DAMPING, screenshot: Path | None = None) -> dict:
     """Import ``path`` into the app at ``base_url`` and fold it (see the module docstring).
 
     ``tol``: settled when no vertex moved more than ``tol`` x the sheet's size over CHUNK steps
-    at the last fold percent. Returns the harness's answer with ``results["counts"]`` and
-    ``results["run"]`` (steps, nan_at, strain, positions, original positions, beams, history)."""
+    at the last fold percent; ``damping``: the app's Damping setting (None: the app's default).
+    Returns the harness's answer with ``results["counts"]`` and ``results["run"]`` (steps,
+    nan_at, strain, positions, original positions, beams, history)."""
     path = Path(path).resolve()
     plan = {"percents": list(percents), "steps_per_percent": steps_per_percent, "budget": budget,
-            "tol": tol, "chunk": CHUNK}
+            "tol": tol, "chunk": CHUNK, "settings": {} if damping is None else {"percentDamping": damping}}
     steps = _import_steps(path) + [{"eval": f"return await __cf.settle({json.dumps(plan)})", "name": "run",
                                     "timeout_ms": 3_600_000}]
     if screenshot is not None:
@@ -309,6 +323,8 @@ def _main(argv: list[str]) -> int:
     ap.add_argument("--budget", type=int, default=40000)
     ap.add_argument("--percents", default="0.25,0.5,0.75,1.0")
     ap.add_argument("--steps-per-percent", type=int, default=2000)
+    ap.add_argument("--damping", type=float, default=DAMPING,
+                    help=f"the app's Damping setting (default {DAMPING}; the app's own: 0.45)")
     ap.add_argument("--json", type=Path, help="write every row (with the history) here")
     args = ap.parse_args(argv)
     reason = missing_tools()
@@ -323,7 +339,7 @@ def _main(argv: list[str]) -> int:
               f"{'strain %':>8s} {'RMS mm':>7s} wrong-side")
         for f in args.files:
             ans = fold_in_simulator(browser, server.url, f, budget=args.budget,
-                                    steps_per_percent=args.steps_per_percent,
+                                    steps_per_percent=args.steps_per_percent, damping=args.damping,
                                     percents=[float(p) for p in args.percents.split(",")])
             row = compare(ans, f.with_suffix(".fold"), f)
             rows.append(row)

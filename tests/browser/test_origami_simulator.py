@@ -9,15 +9,20 @@ been raised in steps and the solver stepped until the shape stops changing or th
 ends, the largest axial strain of any edge and the RMS distance to curvedfold's folded state
 (rigid fit, no reflection) are under the bounds below.
 
-Budgets (CI has 90 minutes for everything): STEPS solver steps per file. Origami Simulator's
-curved creases settle slowly (its time step follows the shortest edge; a 200 mm sheet with
-0.5 mm edges moves by about 1e-3 of its size per 500 steps after 20,000 steps), so within the
-budget the shape is not at rest: the bounds here are what the budget reaches, measured
-(docs/origami-simulator.md has the table), not the issue's 1 % and 2 mm, which need more than
-6e4 steps per file (one-crease: 1.6 % strain and 10.4 mm RMS after 60,000 steps, still
-falling). The rotational designs (spheres, 600 mm discs of 2,000-3,000 vertices) are
-folded to SPHERE_PERCENT of their fold angles only: their boundary creases fold by 89 to 176
-degrees, and in the budget the solver reaches a shape only for a partial fold.
+Budgets (CI has 90 minutes for everything): STEPS solver steps per file (about 1 minute of
+software WebGL), the fold percent raised 0.25, 0.5, 0.75, 1.0 (1,000 steps each before the
+last), the app's Damping setting at 0.03 (origami_simulator.DAMPING: at the app's default 0.45
+every beam's damping also brakes a flap turning rigidly about its crease, and the fold creeps
+towards the same rest state with a time constant of about 30,000 steps). The rest state is
+curvedfold's folded state because every edge of the file carries its own dihedral angle as its
+fold angle, the rulings included (hygiene.bend_angles; written F, the app pulls them flat and
+rests 0.18 mm RMS and 0.16 % strain away). Measured at 24,000 steps: strain 0.015-0.074 %, RMS
+0.00-0.05 mm over the core FOLD files (docs/origami-simulator.md), so the issue's bounds hold:
+max strain under 1 %, RMS under 2 mm.
+
+The rotational designs (spheres, 600 mm discs of 2,000-3,000 vertices) are folded to
+SPHERE_PERCENT of their fold angles only, with no bound on the shape: their boundary creases
+fold by 89 to 176 degrees, and in the budget the solver reaches a shape only for a partial fold.
 """
 
 from __future__ import annotations
@@ -43,12 +48,12 @@ CORE = [n for n in EXAMPLES if n not in ROTATIONAL]
 CASES = ([(n, "fold") for n in CORE] + [(n, "svg") for n in CORE if n != "added-optimize"]
          + [(n, "fold") for n in ("sphere-n5", "sphere-n6", "sphere-n6-k1") if n in ROTATIONAL])
 
-STEPS = 12000
+STEPS = 18000
 SPHERE_STEPS = 6000
 SPHERE_PERCENT = 0.3
-#: what the budget reaches (measured: strain 1.1-6.5 %, RMS 14.9-22.6 mm over the core FOLD files)
-STRAIN_MAX = 0.08
-RMS_MAX_MM = 25.0
+#: issue 16's bounds for a 200 mm sheet
+STRAIN_MAX = 0.01
+RMS_MAX_MM = 2.0
 
 
 @pytest.fixture(scope="session")
@@ -93,7 +98,7 @@ def test_origami_simulator_folds_the_bundled_examples(name, fmt, browser, simula
     if name in ROTATIONAL:
         plan = dict(percents=[0.1, 0.2, SPHERE_PERCENT], steps_per_percent=1000, budget=SPHERE_STEPS)
     else:
-        plan = dict(percents=[i / 10 for i in range(1, 11)], steps_per_percent=1000, budget=STEPS)
+        plan = dict(percents=[0.25, 0.5, 0.75, 1.0], steps_per_percent=1000, budget=STEPS, tol=1e-5)
     answer = fold_in_simulator(browser, simulator, path, **plan)
     row = compare(answer, folder / f"{name}.fold", path)
     assert answer["ok"], answer.get("error")
