@@ -1,8 +1,11 @@
 """SVG crease pattern in Origami Simulator's conventions (DESIGN.md).
 
 Outline black #000000, mountain red #FF0000, valley blue #0000FF, cut green
-#00FF00, rulings yellow #FFFF00 (facet lines, fold angle 0); creases carry
-``stroke-opacity = |fold angle| / 180``. Origami Simulator ignores the viewBox
+#00FF00, flat lines yellow #FFFF00 (facet lines, fold angle 0); creases carry
+``stroke-opacity = |fold angle| / 180``. The rulings are bent in the folded state (a
+fraction of a degree each, :func:`curvedfold.hygiene.bend_angles`), so they are drawn as
+mountain or valley lines of that faint opacity, which Origami Simulator folds to their own
+angle; the print style (:func:`print_pattern`) draws them as rulings. Origami Simulator ignores the viewBox
 and merges vertices closer than 3 user units, so the physical size goes in
 ``width``/``height`` (mm) and the geometry in a viewBox of 10 user units per
 millimetre. The drawing is the sheet seen from the top (+y up on the page).

@@ -22,7 +22,8 @@ max strain under 1 %, RMS under 2 mm.
 
 The rotational designs (spheres, 600 mm discs of 2,000-3,000 vertices) are folded to
 SPHERE_PERCENT of their fold angles only, with no bound on the shape: their boundary creases
-fold by 89 to 176 degrees, and in the budget the solver reaches a shape only for a partial fold.
+fold by 89 to 176 degrees, and in the budget the solver reaches a shape only for a partial fold
+(at the app's own Damping, as they were measured).
 """
 
 from __future__ import annotations
@@ -96,7 +97,9 @@ def test_origami_simulator_folds_the_bundled_examples(name, fmt, browser, simula
     folder = built(name)
     path = folder / f"{name}.{fmt}"
     if name in ROTATIONAL:
-        plan = dict(percents=[0.1, 0.2, SPHERE_PERCENT], steps_per_percent=1000, budget=SPHERE_STEPS)
+        # the app's own damping, as measured (a partial fold, no bound on the shape)
+        plan = dict(percents=[0.1, 0.2, SPHERE_PERCENT], steps_per_percent=1000, budget=SPHERE_STEPS,
+                    damping=None)
     else:
         plan = dict(percents=[0.25, 0.5, 0.75, 1.0], steps_per_percent=1000, budget=STEPS, tol=1e-5)
     answer = fold_in_simulator(browser, simulator, path, **plan)
