@@ -43,7 +43,10 @@ ROTATIONAL = {n for n in EXAMPLES if n.startswith("sphere")}
 CORE = [n for n in EXAMPLES if n not in ROTATIONAL]
 #: what was measured in the real client (docs/origami-simulator.md), and so what this tier holds
 #: to. Left out, with the reason: an SVG with a slit (added-optimize: the app splits the cut line
-#: into two sides itself, so its counts are not the file's); the spheres' SVG (the app's SVG
+#: into two sides itself and gets 336/836/500 vertices/edges/faces against the file's
+#: 322/800/479, and its model stops moving at 100 % strain, a beam collapsed to zero length,
+#: within 3,500 steps; two coincident B lines would be merged back by its vertex tolerance, so
+#: an SVG cannot say the slit otherwise; the FOLD file folds); the spheres' SVG (the app's SVG
 #: import of a 600 mm disc collapses within 2,500 steps where its FOLD import folds); the
 #: spheres not yet measured (sphere-n6-skew, sphere-n8).
 CASES = ([(n, "fold") for n in CORE] + [(n, "svg") for n in CORE if n != "added-optimize"]
