@@ -38,8 +38,12 @@ def _lines(mesh, transform, width, colours=COLOURS, opacity=True) -> str:
     out = []
     # a slit (two B edges of kind "slit" on the same line) is drawn once, as a cut
     assignment = np.where(mesh.edge_kind == "slit", "C", mesh.edge_assignment)
-    for key, label in (("F", "rulings"), ("B", "outline"), ("M", "mountain"), ("V", "valley"), ("C", "cut")):
-        sel = np.flatnonzero(assignment == key)
+    # a ruling or diagonal bent in the folded state (hygiene.bend_angles) is a faint M/V line in
+    # a group of its own: the creases' groups hold the creases only
+    bent = np.isin(mesh.edge_kind, ["ruling", "diagonal"]) & np.isin(assignment, ["M", "V"])
+    for key, label in (("F", "rulings"), ("M", "rulings-mountain"), ("V", "rulings-valley"), ("B", "outline"),
+                       ("M", "mountain"), ("V", "valley"), ("C", "cut")):
+        sel = np.flatnonzero((assignment == key) & (bent == label.startswith("rulings-")))
         if key == "C":
             ends = np.round(mesh.vertices_2d[mesh.edges[sel]], 6)
             ends = np.where((ends[:, 0, 0] > ends[:, 1, 0])[:, None, None], ends[:, ::-1], ends)
