@@ -51,9 +51,9 @@ def check_state(design: RotationalDesign, state: State, *, samples: int | None =
     except GeometryError:
         return StateCheck(math.inf, math.inf, 1 << 30)
     d = design.gap(mesh, state.pose)
-    r = fm.report()
-    return StateCheck(float(d.mean()), float(d.max()), int(r.crossings + r.rulings_across_crease
-                                                            + design.overfolded(mesh, state)))
+    st = fm.strips    # the report's crossings and rulings across the crease, without its other figures
+    return StateCheck(float(d.mean()), float(d.max()), int(st.crossings + st.stray)
+                      + design.overfolded(mesh, state))
 
 
 def keep_rulings(reference: State, alpha: np.ndarray) -> np.ndarray:
