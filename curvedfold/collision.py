@@ -9,17 +9,20 @@ edge normals as axes (the last make coplanar and nearly coplanar pairs exact).
 Two triangles collide when no axis separates them by more than ``tol``: a
 pair that only touches does not count. Faces that share a vertex are
 neighbours, not collisions, and two triangles of one face are never tested.
+A cyclically symmetric model (the n segments of a rotational design) is tested as copy 0
+against itself and against copies 1..n/2 only (:func:`cyclic_intersections`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .broadphase import box_pairs
+from .broadphase import box_pairs, box_pairs_between
 from .geometry import cross
 from .mesh import Mesh
 
-__all__ = ["triangle_pairs_overlapping", "self_intersections", "box_pairs", "neighbour_face_keys"]
+__all__ = ["triangle_pairs_overlapping", "self_intersections", "cyclic_intersections", "cyclic_count",
+           "box_pairs", "neighbour_face_keys"]
 
 
 def _span(axis: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -93,6 +96,31 @@ def _in_sorted(keys: np.ndarray, table: np.ndarray) -> np.ndarray:
     return table[at] == keys
 
 
+def _face_keys_hit(pa, owner_a, pb, owner_b, candidates, n_faces, tol, neighbours=None) -> np.ndarray:
+    """Sorted unique keys ``f * n_faces + g`` of the face pairs whose triangles ``pa[i]`` and
+    ``pb[j]`` pass through each other, over the candidate triangle pairs ``(i, j)`` (an
+    iterable of (K, 2) arrays); with ``neighbours`` (one mesh: ``pa is pb``) the keys are
+    ``f < g``, and faces in ``neighbours`` or equal are never tested."""
+    found = []
+    for pairs in candidates:
+        fa, fb = owner_a[pairs[:, 0]], owner_b[pairs[:, 1]]
+        if neighbours is not None:
+            keys = np.minimum(fa, fb) * n_faces + np.maximum(fa, fb)
+            test = (fa != fb) & ~_in_sorted(keys, neighbours)
+            if not test.any():
+                continue
+            pairs, keys = pairs[test], keys[test]
+        else:
+            keys = fa * n_faces + fb
+        hit = triangle_pairs_overlapping(pa[pairs[:, 0]], pb[pairs[:, 1]], tol=tol)
+        found.append(np.unique(keys[hit]))
+    return np.unique(np.concatenate(found)) if found else np.zeros(0, dtype=np.int64)
+
+
+def _pairs_of(keys: np.ndarray, n_faces: int) -> np.ndarray:
+    return np.stack([keys // n_faces, keys % n_faces], axis=1).astype(np.int64).reshape(-1, 2)
+
+
 def self_intersections(mesh: Mesh, *, tol: float = 1e-9, chunk: int | None = None) -> np.ndarray:
     """Face pairs ``(f, g)``, f < g, of ``mesh`` whose 3D faces pass through each other, (K, 2).
 
@@ -100,23 +128,51 @@ def self_intersections(mesh: Mesh, *, tol: float = 1e-9, chunk: int | None = Non
     pairs come from :func:`box_pairs` ``chunk`` at a time; faces sharing a vertex
     (:func:`neighbour_face_keys`) and two triangles of one face are never tested.
     """
+    p = mesh.vertices_3d[mesh.triangles]                          # (T, 3, 3)
+    owner = np.asarray(mesh.triangle_face, dtype=np.int64)
+    kw = {} if chunk is None else {"chunk": chunk}
+    keys = _face_keys_hit(p, owner, p, owner, box_pairs(p.min(axis=1) - tol, p.max(axis=1) + tol, **kw),
+                          mesh.n_faces, tol, neighbour_face_keys(mesh))
+    return _pairs_of(keys, mesh.n_faces)
+
+
+def cyclic_intersections(mesh: Mesh, copies: np.ndarray, *, tol: float = 1e-9,
+                         chunk: int | None = None) -> dict[int, np.ndarray]:
+    """Colliding face pairs of a model made of ``n`` copies of ``mesh`` that is cyclically
+    symmetric (a rotational design: copy ``i + d`` lies to copy ``i`` as copy ``d`` to copy
+    0, indices mod n), its copies sharing no vertex. ``copies (n, V, 3)``: the 3D vertices of
+    each copy. Returns, for each offset ``d`` in 0..n//2, the face pairs ``(f, g)`` of copy 0
+    (face f) and copy d (face g) that pass through each other deeper than ``tol`` (mm):
+    within copy 0 as :func:`self_intersections` finds them (f < g), and between copy 0 and
+    copy d. Only these n//2 + 1 pairs of copies are tested, each pruned by the copies'
+    boxes and then by :func:`box_pairs_between` on the triangles' boxes; the whole model
+    has :func:`cyclic_count` of them.
+    """
+    copies = np.asarray(copies, dtype=float)
+    n = len(copies)
     tri = mesh.triangles
     owner = np.asarray(mesh.triangle_face, dtype=np.int64)
-    p = mesh.vertices_3d[tri]                                     # (T, 3, 3)
     n_faces = mesh.n_faces
-    neighbours = neighbour_face_keys(mesh)
-    found = []
     kw = {} if chunk is None else {"chunk": chunk}
-    for pairs in box_pairs(p.min(axis=1) - tol, p.max(axis=1) + tol, **kw):
-        fa, fb = owner[pairs[:, 0]], owner[pairs[:, 1]]
-        keys = np.minimum(fa, fb) * n_faces + np.maximum(fa, fb)
-        test = (fa != fb) & ~_in_sorted(keys, neighbours)
-        if not test.any():
+    p0 = copies[0][tri]
+    lo0, hi0 = p0.min(axis=1) - tol, p0.max(axis=1) + tol
+    out = {0: _pairs_of(_face_keys_hit(p0, owner, p0, owner, box_pairs(lo0, hi0, **kw), n_faces, tol,
+                                       neighbour_face_keys(mesh)), n_faces)}
+    box0 = (lo0.min(axis=0), hi0.max(axis=0))
+    for d in range(1, n // 2 + 1):
+        pd = copies[d][tri]
+        lo, hi = pd.min(axis=1) - tol, pd.max(axis=1) + tol
+        if np.any(lo.min(axis=0) > box0[1]) or np.any(box0[0] > hi.max(axis=0)):
+            out[d] = np.zeros((0, 2), dtype=np.int64)
             continue
-        pairs, keys = pairs[test], keys[test]
-        hit = triangle_pairs_overlapping(p[pairs[:, 0]], p[pairs[:, 1]], tol=tol)
-        found.append(np.unique(keys[hit]))
-    if not found:
-        return np.zeros((0, 2), dtype=np.int64)
-    keys = np.unique(np.concatenate(found))
-    return np.stack([keys // n_faces, keys % n_faces], axis=1).astype(np.int64)
+        keys = _face_keys_hit(p0, owner, pd, owner, box_pairs_between(lo0, hi0, lo, hi, **kw), n_faces, tol)
+        out[d] = _pairs_of(keys, n_faces)
+    return out
+
+
+def cyclic_count(pairs: dict[int, np.ndarray], n: int) -> int:
+    """Colliding face pairs of the whole cyclic model of ``n`` copies from
+    :func:`cyclic_intersections`' pairs: n times those within copy 0 and those between
+    copies at offset d < n/2 (each such pair of copies occurs n times), n/2 times those at
+    d = n/2 (n even: copy i and copy i + n/2 are the same pair as copy i + n/2 and copy i)."""
+    return sum(len(v) * (n // 2 if 2 * d == n else n) for d, v in pairs.items())

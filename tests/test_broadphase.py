@@ -108,3 +108,66 @@ def test_triangle_overlap_touching_is_not_a_collision():
     c = np.array([[[0.2, 0.2, -0.5], [0.2, 0.2, 0.5], [0.3, 0.3, 0.5]]])  # pierces a
     assert triangle_pairs_overlapping(a, c, tol=1e-9)[0]
     assert not triangle_pairs_overlapping(a, c + [0.0, 0.0, 0.6], tol=1e-9)[0]
+
+
+def brute_between(lo_a, hi_a, lo_b, hi_b):
+    return {(i, j) for i in range(len(lo_a)) for j in range(len(lo_b))
+            if np.all(lo_a[i] <= hi_b[j]) and np.all(lo_b[j] <= hi_a[i])}
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("chunk", [1, 7, 1 << 16])
+def test_box_pairs_between_are_every_overlapping_pair_once(seed, chunk):
+    from curvedfold.broadphase import box_pairs_between
+
+    rng = np.random.default_rng(seed)
+    m, k, d = int(rng.integers(0, 60)), int(rng.integers(0, 60)), int(rng.integers(1, 4))
+    lo_a, lo_b = rng.uniform(0, 10, size=(m, d)), rng.uniform(0, 10, size=(k, d))
+    hi_a, hi_b = lo_a + rng.exponential(1.5, size=(m, d)), lo_b + rng.exponential(1.5, size=(k, d))
+    if m > 3 and k > 3:
+        lo_b[0], hi_b[0] = lo_a[0], hi_a[0]     # equal boxes
+        lo_b[1], hi_b[1] = lo_a[1], lo_a[1]     # a degenerate box at another's corner
+        lo_b[2] = hi_a[2]                       # boxes that only touch
+    got = [p for p in box_pairs_between(lo_a, hi_a, lo_b, hi_b, chunk=chunk)]
+    flat = [tuple(r) for p in got for r in p.tolist()]
+    assert len(flat) == len(set(flat))
+    assert set(flat) == brute_between(lo_a, hi_a, lo_b, hi_b)
+    assert all(p.dtype == np.int64 for p in got)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6])
+def test_cyclic_intersections_count_what_the_whole_model_has(n):
+    """n copies, turned about z, of two squares crossing each other near the axis: copies
+    collide at every offset (n = 4 and 6: also at n/2, counted n/2 times); the whole
+    model's count from copy 0 against copies 0..n/2 equals the brute force over all n
+    copies as one mesh."""
+    from types import SimpleNamespace
+
+    from curvedfold.collision import cyclic_count, cyclic_intersections
+    from curvedfold.geometry import rotation_from_vector
+
+    # two unit squares crossing through each other (2 faces, 4 triangles), off the axis
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
+                  [0.5, 0.5, -0.5], [0.5, 0.5, 0.5], [0.5, -0.5, 0.5], [0.5, -0.5, -0.5]], dtype=float)
+    v[:4, 2] += 0.3 * v[:4, 0]      # the flat square tilted
+    v += [-0.2, -0.5, 0.1]
+    tri = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    copies = np.stack([v @ rotation_from_vector([0.0, 0.0, 2 * np.pi * i / n]).T for i in range(n)])
+    seg = SimpleNamespace(vertices_3d=v, triangles=tri, triangle_face=np.array([0, 0, 1, 1]), n_faces=2,
+                          face_sizes=np.array([4, 4]), face_indices=np.arange(8))
+    whole = SimpleNamespace(vertices_3d=copies.reshape(-1, 3),
+                            triangles=np.concatenate([tri + 8 * i for i in range(n)]),
+                            triangle_face=np.repeat(np.arange(2 * n), 2), n_faces=2 * n,
+                            face_sizes=np.full(2 * n, 4), face_indices=np.arange(8 * n))
+    expected = self_intersections(whole)
+    pairs = cyclic_intersections(seg, copies)
+    assert sorted(pairs) == list(range(n // 2 + 1))
+    assert pairs[0].tolist() == [[0, 1]]
+    assert cyclic_count(pairs, n) == len(expected) > n
+    assert all(len(p) for p in pairs.values())
+    # each pair (copy 0 face f, copy d face g) is a pair of the whole model
+    whole_keys = {tuple(p) for p in expected.tolist()}
+    for d, p in pairs.items():
+        for f, g in p.tolist():
+            a, b = f, 2 * d + g
+            assert (min(a, b), max(a, b)) in whole_keys

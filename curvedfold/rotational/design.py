@@ -11,7 +11,7 @@ import numpy as np
 import shapely
 from scipy.optimize import least_squares
 
-from ..collision import self_intersections
+from ..collision import cyclic_count, cyclic_intersections
 from ..crease import Crease
 from ..errors import GeometryError
 from ..geometry import rigid_fit, rodrigues, rotation_from_vector
@@ -400,15 +400,24 @@ class RotationalDesign:
             edge_crease=np.concatenate([np.where(seg.edge_crease >= 0, i, -1) for i in range(self.n)]),
             edge_fold_angle=np.tile(fold, self.n), vertex_interior=np.tile(interior, self.n))
 
-    def collisions(self, state: State, *, depth: float | None = None, mesh=None) -> int:
+    def collisions(self, state: State, *, depth: float | None = None, mesh=None, segment_mesh=None) -> int:
         """Face pairs of the whole model in ``state`` (its ``mesh`` when it is at hand) that
         pass through each other deeper than ``depth`` (mm, ``COLLISION_DEPTH_MM`` by
         default); 0 for the flat state (the collision test cannot separate coplanar faces;
-        the segments tile the disc)."""
+        the segments tile the disc). The model is n-fold symmetric and its segments share no
+        vertex, so segment 0 is tested against itself and segments 1..n/2 only
+        (:func:`curvedfold.collision.cyclic_intersections`), with the triangles of
+        ``segment_mesh`` (segment 0's mesh in ``state``, built when not given)."""
         if not np.any(state.alpha):
             return 0
-        return len(self_intersections(mesh if mesh is not None else self.whole_mesh(state),
-                                      tol=COLLISION_DEPTH_MM if depth is None else depth))
+        seg = segment_mesh if segment_mesh is not None else self.segment(state).mesh()
+        if mesh is not None:
+            copies = np.asarray(mesh.vertices_3d).reshape(self.n, len(seg.vertices_3d), 3)
+        else:
+            z = np.array([1.0, 1.0, -1.0 if float(np.mean(state.alpha)) >= 0.0 else 1.0])
+            copies = np.stack([self.place(seg.vertices_3d, state.pose, i) * z for i in range(self.n)])
+        tol = COLLISION_DEPTH_MM if depth is None else depth
+        return cyclic_count(cyclic_intersections(seg, copies, tol=tol), self.n)
 
     def overfolded(self, mesh, state: State) -> int:
         """Boundary-crease edges of a segment mesh folded through 180 degrees: their fold
