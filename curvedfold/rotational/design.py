@@ -195,46 +195,10 @@ class RotationalDesign:
         return self.gaps(mesh, np.asarray(pose, dtype=float)[None], count=count)[0]
 
     def _gap_with_jacobian(self, mesh, pose: np.ndarray, *, count: int = 50):
-        """:meth:`gap` and its derivative (count, 4) with respect to the pose. The distance
-        to the nearest edge point ``y = A + lam (B - A)`` changes as ``n . (dx - dy)`` (n the
-        unit vector from y to the point; lam is stationary inside the edge and fixed at its
-        ends); the rotation's derivatives by central differences of Rodrigues' formula."""
-        ri, li = self.boundary_vertices(mesh)
-        left = resample(mesh.vertices_3d[li], count)                 # in the segment's frame
-        right = mesh.vertices_3d[ri]
-        pose = np.asarray(pose, dtype=float)
-        h = 1e-7
-        omegas = np.zeros((5, 3))
-        omegas[:, :2] = pose[:2]
-        omegas[1, 0] += h
-        omegas[2, 0] -= h
-        omegas[3, 1] += h
-        omegas[4, 1] -= h
-        rots = rodrigues(omegas)
-        rot = rots[0]
-        d_rot = np.stack([(rots[1] - rots[2]) / (2 * h), (rots[3] - rots[4]) / (2 * h)])   # (2, 3, 3)
-        turn = _rotz(2 * math.pi / self.n)
-        shift = np.r_[pose[2:4], 0.0]
-        x = left @ rot.T + shift                                        # (m, 3)
-        y = (right @ rot.T + shift) @ turn.T                            # (k, 3)
-        a, e = y[:-1], y[1:] - y[:-1]
-        ee = np.maximum((e * e).sum(-1), 1e-300)
-        rel = x[:, None, :] - a[None]
-        lam = np.clip((rel * e[None]).sum(-1) / ee, 0.0, 1.0)           # (m, k-1)
-        diff = rel - lam[..., None] * e[None]
-        dist2 = (diff * diff).sum(-1)
-        j = np.argmin(dist2, axis=1)
-        rows = np.arange(len(x))
-        vec, lj = diff[rows, j], lam[rows, j]
-        gap = np.sqrt(dist2[rows, j])
-        unit = vec / np.where(gap > 0, gap, 1.0)[:, None]
-        # derivatives of x and of the nearest points y, (4, m, 3)
-        dx = np.concatenate([np.einsum("kab,mb->kma", d_rot, left),
-                             np.broadcast_to(np.eye(3)[:2, None, :], (2, len(x), 3))])
-        dr = np.concatenate([np.einsum("kab,mb->kma", d_rot, right) @ turn.T,
-                             np.broadcast_to(turn[:, :2].T[:, None, :], (2, len(right), 3))])
-        dy = (1.0 - lj)[None, :, None] * dr[:, j] + lj[None, :, None] * dr[:, j + 1]
-        return gap, np.einsum("ma,kma->mk", unit, dx - dy)
+        """:meth:`gap` and its derivative (count, 4) with respect to the pose
+        (:class:`_PoseGap`)."""
+        g = _PoseGap(self, mesh, count)
+        return g.gap(pose), g.jacobian(pose)
 
     def gaps(self, mesh, poses: np.ndarray, *, count: int = 50) -> np.ndarray:
         """:meth:`gap` for a batch of poses (P, 4) of one segment mesh, (P, count). The
@@ -253,9 +217,9 @@ class RotationalDesign:
 
     def _fit_pose_from(self, mesh, p0: np.ndarray):
         """Least squares of the gap over the pose from ``p0`` (scipy's Levenberg-Marquardt)
-        with the gap's own Jacobian (:meth:`_gap_with_jacobian`)."""
-        return least_squares(lambda p: self.gap(mesh, p), p0,
-                             jac=lambda p: self._gap_with_jacobian(mesh, p)[1], method="lm", max_nfev=200)
+        with the gap's own Jacobian (:class:`_PoseGap`: both from one evaluation a pose)."""
+        g = _PoseGap(self, mesh)
+        return least_squares(g.gap, p0, jac=g.jacobian, method="lm", max_nfev=200)
 
     def aligned_pose(self, mesh) -> np.ndarray:
         """The pose that puts the boundary creases' fitted lines on two neighbouring lateral
@@ -472,3 +436,67 @@ class RotationalDesign:
                 toward = (p3[faces[f_th]].mean(axis=0) @ rot.T) - 0.5 * (p3[e[k, 0]] + p3[e[k, 1]])
                 out[k] = angle if toward @ n_me > 0 else -angle
         return out
+
+
+class _PoseGap:
+    """:meth:`RotationalDesign.gap` of one segment mesh as a function of the pose, and its
+    derivative (count, 4), for the pose fit: the reference points resampled once, and the
+    nearest edges found once a pose (scipy's Levenberg-Marquardt asks for the Jacobian at
+    the pose it has just evaluated). The distance to the nearest edge point
+    ``y = A + lam (B - A)`` changes as ``n . (dx - dy)`` (n the unit vector from y to the
+    point; lam is stationary inside the edge and fixed at its ends); the rotation's
+    derivatives by central differences of Rodrigues' formula. The same numbers as
+    :meth:`RotationalDesign.gap`, operation for operation (coordinates kept apart instead
+    of summed over a last axis of 3)."""
+
+    _H = 1e-7
+
+    def __init__(self, design: RotationalDesign, mesh, count: int = 50) -> None:
+        ri, li = design.boundary_vertices(mesh)
+        self.left = resample(mesh.vertices_3d[li], count)           # in the segment's frame
+        self.right = mesh.vertices_3d[ri]
+        self.turn = _rotz(2 * math.pi / design.n)
+        self._key = None
+
+    def _evaluate(self, pose) -> None:
+        pose = np.asarray(pose, dtype=float)
+        key = pose.tobytes()
+        if key == self._key:
+            return
+        omegas = np.zeros((5, 3))
+        omegas[:, :2] = pose[:2]
+        omegas[[1, 2, 3, 4], [0, 0, 1, 1]] += [self._H, -self._H, self._H, -self._H]
+        rots = rodrigues(omegas)
+        rot, shift = rots[0], np.r_[pose[2:4], 0.0]
+        x = self.left @ rot.T + shift                                    # (m, 3)
+        y = (self.right @ rot.T + shift) @ self.turn.T                   # (k, 3)
+        e = y[1:] - y[:-1]
+        ex, ey, ez = e[:, 0], e[:, 1], e[:, 2]
+        ee = np.maximum(ex * ex + ey * ey + ez * ez, 1e-300)
+        rx, ry, rz = (x[:, c, None] - y[None, :-1, c] for c in range(3))  # (m, k-1) each
+        lam = np.clip((rx * ex + ry * ey + rz * ez) / ee, 0.0, 1.0)
+        dx, dy, dz = rx - lam * ex, ry - lam * ey, rz - lam * ez
+        dist2 = dx * dx + dy * dy + dz * dz
+        j = np.argmin(dist2, axis=1)
+        rows = np.arange(len(x))
+        self._gap = np.sqrt(dist2[rows, j])
+        self._near = (rots, j, np.stack([dx[rows, j], dy[rows, j], dz[rows, j]], -1), lam[rows, j])
+        self._key = key
+
+    def gap(self, pose) -> np.ndarray:
+        self._evaluate(pose)
+        return self._gap
+
+    def jacobian(self, pose) -> np.ndarray:
+        self._evaluate(pose)
+        rots, j, vec, lj = self._near
+        gap, left, right, turn, h = self._gap, self.left, self.right, self.turn, self._H
+        d_rot = np.stack([(rots[1] - rots[2]) / (2 * h), (rots[3] - rots[4]) / (2 * h)])   # (2, 3, 3)
+        unit = vec / np.where(gap > 0, gap, 1.0)[:, None]
+        # derivatives of the points and of their nearest edge points, (4, m, 3)
+        dx = np.concatenate([np.einsum("kab,mb->kma", d_rot, left),
+                             np.broadcast_to(np.eye(3)[:2, None, :], (2, len(left), 3))])
+        dr = np.concatenate([np.einsum("kab,mb->kma", d_rot, right) @ turn.T,
+                             np.broadcast_to(turn[:, :2].T[:, None, :], (2, len(right), 3))])
+        dy = (1.0 - lj)[None, :, None] * dr[:, j] + lj[None, :, None] * dr[:, j + 1]
+        return np.einsum("ma,kma->mk", unit, dx - dy)
