@@ -395,46 +395,50 @@ class RotationalDesign:
     def _boundary_angles(self, seg, state: State, ri, li) -> np.ndarray:
         """Fold angle (degrees) across each boundary edge of the segment: between its face
         and the neighbouring segment's face at the same place of the pattern, positive where
-        the neighbour bends to the front (a valley seen from the front, FOLD's sign)."""
+        the neighbour bends to the front (a valley seen from the front, FOLD's sign). Each
+        boundary edge of one side is matched to the other side's edge nearest to it once
+        turned there (2D midpoints); arrays over the faces and boundary edges."""
         e = seg.edges
-        n_e = len(e)
-        faces = seg.faces
-        owner, of_vertex = {}, {}
-        for f, ring in enumerate(faces):
-            for u, v in zip(ring.tolist(), np.roll(ring, -1).tolist()):
-                owner[(min(u, v), max(u, v))] = f
-                of_vertex.setdefault(u, f)
+        n_e, n_v = len(e), len(seg.vertices_2d)
+        idx, off = np.asarray(seg.face_indices), np.asarray(seg.face_offsets)
+        sizes = np.diff(off)
+        face = np.repeat(np.arange(len(sizes)), sizes)
+        nxt = np.arange(len(idx)) + 1
+        nxt[off[1:] - 1] = off[:-1]                                   # the next vertex of its ring
+        u, v = idx, idx[nxt]
+        owner = dict(zip((np.minimum(u, v) * n_v + np.maximum(u, v)).tolist(), face.tolist()))
+        first = np.zeros(n_v, dtype=np.int64)                         # a vertex's first face
+        seen, at = np.unique(idx, return_index=True)
+        first[seen] = face[at]
 
-        def face_of(edge):
-            u, v = int(edge[0]), int(edge[1])
-            return owner.get((min(u, v), max(u, v)), of_vertex.get(u, 0))
+        def faces_of(edges):
+            a, b = edges[:, 0], edges[:, 1]
+            keys = (np.minimum(a, b) * n_v + np.maximum(a, b)).tolist()
+            return np.array([owner.get(k, int(first[w])) for k, w in zip(keys, a.tolist())], dtype=np.int64)
 
         p3 = self.place(seg.vertices_3d, state.pose, 0)
-        normals = []
-        for ring in faces:
-            q = p3[ring]
-            n = np.cross(q[1] - q[0], q[-1] - q[0])
-            normals.append(n / max(np.linalg.norm(n), 1e-300))
-        normals = np.array(normals)
-        rset, lset = set(ri.tolist()), set(li.tolist())
+        q0 = p3[idx[off[:-1]]]
+        normal = np.cross(p3[idx[off[:-1] + 1]] - q0, p3[idx[off[1:] - 1]] - q0)
+        normal /= np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
+        centre = np.add.reduceat(p3[idx], off[:-1], axis=0) / sizes[:, None]
+        on_r, on_l = np.zeros(n_v, dtype=bool), np.zeros(n_v, dtype=bool)
+        on_r[ri], on_l[li] = True, True
+        right_edges = np.flatnonzero(on_r[e[:, 0]] & on_r[e[:, 1]])
+        left_edges = np.flatnonzero(on_l[e[:, 0]] & on_l[e[:, 1]])
         mid2 = 0.5 * (seg.vertices_2d[e[:, 0]] + seg.vertices_2d[e[:, 1]])
         turn = _rotz(2 * math.pi / self.n)
-        right_edges = [k for k in range(n_e) if e[k, 0] in rset and e[k, 1] in rset]
-        left_edges = [k for k in range(n_e) if e[k, 0] in lset and e[k, 1] in lset]
         out = np.zeros(n_e)
         for mine, theirs, rot in ((left_edges, right_edges, turn), (right_edges, left_edges, turn.T)):
-            if not theirs:
+            if not len(theirs) or not len(mine):
                 continue
             back = mid2[theirs] @ rot[:2, :2].T       # their edges in my place of the pattern
-            for k in mine:
-                j = theirs[int(np.argmin(np.linalg.norm(back - mid2[k], axis=1)))]
-                f_me, f_th = face_of(e[k]), face_of(e[j])
-                n_me = normals[f_me]
-                n_th = normals[f_th] @ rot.T
-                angle = math.degrees(math.acos(float(np.clip(n_me @ n_th, -1, 1))))
-                # the neighbour's face bends to the front (valley, > 0) or the back
-                toward = (p3[faces[f_th]].mean(axis=0) @ rot.T) - 0.5 * (p3[e[k, 0]] + p3[e[k, 1]])
-                out[k] = angle if toward @ n_me > 0 else -angle
+            near = theirs[np.argmin(np.linalg.norm(back[None] - mid2[mine][:, None], axis=2), axis=1)]
+            f_me, f_th = faces_of(e[mine]), faces_of(e[near])
+            n_me, n_th = normal[f_me], normal[f_th] @ rot.T
+            angle = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", n_me, n_th), -1, 1)))
+            # the neighbour's face bends to the front (valley, > 0) or the back
+            toward = centre[f_th] @ rot.T - 0.5 * (p3[e[mine, 0]] + p3[e[mine, 1]])
+            out[mine] = np.where(np.einsum("ij,ij->i", toward, n_me) > 0, angle, -angle)
         return out
 
 
