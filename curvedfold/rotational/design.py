@@ -171,15 +171,20 @@ class RotationalDesign:
             return cached[1]
         right = self.boundary
         rim = np.flatnonzero(~np.asarray(mesh.vertex_interior, dtype=bool))
+        p = mesh.vertices_2d[rim]
+        radius = np.hypot(p[:, 0], p[:, 1])
+        tol = 1e-6 * self.radius
         for curve in (right, right @ _rotz(2 * math.pi / self.n)[:2, :2].T):
-            a, b = curve[:-1], curve[1:]
-            e = b - a
-            p = mesh.vertices_2d[rim]
-            lam = np.clip(np.einsum("vij,ij->vi", p[:, None, :] - a[None], e)
-                          / np.einsum("ij,ij->i", e, e), 0, 1)
-            d = np.linalg.norm(a[None] + lam[..., None] * e[None] - p[:, None, :], axis=2)
-            on = np.flatnonzero(d.min(axis=1) < 1e-6 * self.radius)
-            out.append(rim[on[np.argsort(np.hypot(p[on, 0], p[on, 1]))]])
+            # the curve runs outwards (its radius rises: see boundary), so a point within tol
+            # of it is within tol of the edges whose radii span its own; three edges from there
+            r = np.hypot(curve[:, 0], curve[:, 1])
+            first = np.clip(np.searchsorted(r, radius - tol) - 1, 0, len(curve) - 2)
+            edge = np.minimum(first[:, None] + np.arange(3), len(curve) - 2)      # (v, 3)
+            a, e = curve[edge], curve[edge + 1] - curve[edge]
+            lam = np.clip(np.einsum("vij,vij->vi", p[:, None, :] - a, e) / np.einsum("vij,vij->vi", e, e), 0, 1)
+            d = np.linalg.norm(a + lam[..., None] * e - p[:, None, :], axis=2)
+            on = np.flatnonzero(d.min(axis=1) < tol)
+            out.append(rim[on[np.argsort(radius[on])]])
         _BOUNDARY_VERTICES[mesh] = (key, (out[0], out[1]))
         return out[0], out[1]
 
