@@ -11,8 +11,9 @@ errors over the 21 frames (Table 9-2 measures), the largest boundary-crease fold
 ruling crossings, face pairs of the whole model that pass through each other deeper
 than 0.1 mm in the folded frames (shallower contacts occur along the boundary creases,
 where neighbouring segments meet within the gap; the flat frame is left out because the
-collision test cannot separate coplanar faces, and its segments tile the disc), and the
-time the optimisation took.
+collision test cannot separate coplanar faces, and its segments tile the disc; counted by
+the design's symmetry, RotationalDesign.collisions), and the CPU time the optimisation took
+(time.process_time: the machine is shared, so wall time says little).
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ from importlib import resources
 import numpy as np
 
 import curvedfold as cf
-from curvedfold.collision import self_intersections
 from curvedfold.rotational import RotationalMotion, optimise_keyframes
 
 NAMES = ("sphere-n6", "sphere-n6-k1", "sphere-n5", "sphere-n8", "sphere-n6-skew")
@@ -38,17 +38,17 @@ def main(argv=None) -> int:
           f" {TABLE_9_2['angle_sum_max_rad']:.3g} rad, flatness <= {TABLE_9_2['flatness_max_mm']:.3g} mm")
     print(f"{'design':<16}{'N':>3}{'keyframes':>10}{'alpha0 [deg]':>15}{'gap mean max':>14}{'gap max':>9}"
           f"{'angle-sum max':>15}{'flatness max':>14}{'boundary fold':>15}{'crossings':>11}{'collisions':>12}"
-          f"{'time [s]':>10}  ok")
+          f"{'CPU [s]':>10}  ok")
     ok_all = True
     for name in names:
         design = cf.read_spec(resources.files("curvedfold") / "examples" / f"{name}.toml").design
-        t = time.perf_counter()
+        t = time.process_time()
         design, _ = optimise_keyframes(design)
-        took = time.perf_counter() - t
+        took = time.process_time() - t
         motion = RotationalMotion(design)
         rows = motion.frame_rows()
-        collide = sum(len(self_intersections(m, tol=0.1)) for m, st in zip(motion.meshes, design.states())
-                      if np.any(st.alpha))
+        collide = sum(design.collisions(f.state, mesh=m, segment_mesh=f.segment.mesh())
+                      for f, m in zip(motion.frames, motion.meshes) if np.any(f.state.alpha))
         folds = max(float(np.abs(m.edge_fold_angle[m.edge_kind == "boundary"]).max(initial=0.0))
                     for m in motion.meshes)
         a0 = np.degrees(dict(design.keyframes)[0].alpha)
