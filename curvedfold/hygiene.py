@@ -346,15 +346,19 @@ def _best_triangulation(p: np.ndarray) -> list[tuple[int, int, int]]:
     ok = (ii < kk) & (kk < jj)
     q[ok] = _altitudes(p, ii[ok], kk[ok], jj[ok])
     # a triangle holding another vertex of the polygon is not part of a triangulation
-    if n > 4:
-        for m in range(n):
-            sel = ok & (ii != m) & (jj != m) & (kk != m) & (q > 0)
-            inside = sel.copy()
-            for u, w in ((ii, kk), (kk, jj), (jj, ii)):
-                cr = ((p[w[sel], 0] - p[u[sel], 0]) * (p[m, 1] - p[u[sel], 1])
-                      - (p[w[sel], 1] - p[u[sel], 1]) * (p[m, 0] - p[u[sel], 0]))
-                inside[sel] &= cr > 1e-12
-            q[inside] = -np.inf
+    if n > 4:   # every usable triangle against every vertex, a chunk of triangles at a time
+        ti, tj, tk = np.nonzero(ok & (q > 0))
+        others = np.arange(n)
+        step = max(1, (1 << 18) // n)
+        for s in range(0, len(ti), step):
+            i, j, k = ti[s:s + step], tj[s:s + step], tk[s:s + step]
+            inside = (others != i[:, None]) & (others != j[:, None]) & (others != k[:, None])
+            for u, w in ((i, k), (k, j), (j, i)):
+                cr = ((p[w, 0] - p[u, 0])[:, None] * (p[None, :, 1] - p[u, 1][:, None])
+                      - (p[w, 1] - p[u, 1])[:, None] * (p[None, :, 0] - p[u, 0][:, None]))
+                inside &= cr > 1e-12
+            bad = inside.any(axis=1)
+            q[i[bad], j[bad], k[bad]] = -np.inf
     best = np.full((n, n), np.inf)
     arg = np.zeros((n, n), dtype=int)
     for i in range(n - 1):
