@@ -88,14 +88,26 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
         if not no_optimise:
             def progress(frame, info):
                 why = ", its segments passed through each other" if info.get("collided") else ""
+                if info.get("rejected"):
+                    say(f"{name}: frame {frame}: not made a keyframe (mean gap {info['before']:.3g} mm"
+                        f" interpolated, under the bound): the optimised state's {info['non_monotone']}")
+                    return
+                if "non_monotone" in info:
+                    why += f"; not monotone: {info['non_monotone']}"
                 say(f"{name}: keyframe {frame}: mean gap {info['before']:.3g} -> {info['after']:.3g} mm"
                     f" ({info['evaluations']} evaluations{why})")
 
             say(f"{name}: computing the folded state (frame 0), then keyframes until every frame's"
                 f" mean gap is under {GAP_MARGIN * design.gap_bound:.3g} mm")
-            design, _ = optimise_keyframes(design, progress=progress)
+            design, log = optimise_keyframes(design, progress=progress)
         motion = RotationalMotion(design)
         summary = motion.summary(collisions=collisions)
+        if no_optimise:
+            summary["monotone"]["notes"] = ["keyframes given in the spec (--no-optimise)"]
+        else:
+            summary["monotone"]["notes"] = [
+                f"frame {e['frame']}: " + ("not a keyframe" if e.get("rejected") else "keyframe")
+                + f", the optimised state's {e['non_monotone']}" for e in log if "non_monotone" in e]
         rows = summary["frame_reports"]
         spheres = motion_sphere_rows(motion, target_radius=target_radius)
         for r, sph in zip(rows, spheres):
@@ -138,6 +150,13 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
                    f" the target (R {sph['target_radius_mm']:.1f} mm):"
                    f" RMS {100 * sph['rms_rel']:.2f} % and max {100 * sph['max_rel']:.2f} % of R"
                    f" ({sph['flap_faces']} of {sph['faces']} segment faces are flaps)")
+    mono = summary["monotone"]
+    if mono["ok"]:
+        click.echo("motion: height and boundary fold fall monotonically, folded to flat")
+    else:
+        steps = ", ".join(f"frame {b['frame']} {b['quantity']} {b['from']:.4g} -> {b['to']:.4g}"
+                          for b in mono["breaks"])
+        click.echo(f"motion: not monotone: {steps}" + "".join(f"; {n}" for n in mono["notes"]))
     worst = max(r["gap_mean"] for r in rows)
     click.echo(f"worst mean gap {worst:.3f} mm (bound {design.gap_bound:g} mm); {'ok' if summary['ok'] else 'FAIL'}")
     say("wrote " + ", ".join(str(t) for t in targets))

@@ -268,6 +268,72 @@ def test_optimised_keyframes_keep_every_frame_under_the_bound():
     assert np.degrees(keys[0].alpha).min() > 40.0      # a folded state, not the flat sheet
 
 
+# -- monotone motions -----------------------------------------------------------------------------------
+
+def small_design(frames=4):
+    return RotationalDesign(n=5, k2d=[0.001, 0.001], samples=20, frames=frames)
+
+
+def test_a_motion_that_folds_further_on_the_way_to_flat_is_reported_not_monotone():
+    from curvedfold.rotational.search import shape_of
+
+    d = small_design()
+    k0, k2 = posed(d, folded(40.0)), posed(d, folded(55.0))   # frame 2 more folded than frame 0
+    motion = RotationalMotion(d.with_keyframe(0, k0).with_keyframe(2, k2))
+    rows = motion.summary()["frame_reports"]
+    assert rows[0]["height_mm"] == pytest.approx(shape_of(d, k0).height_mm, rel=1e-9)
+    assert rows[2]["boundary_fold_max_deg"] == pytest.approx(shape_of(d, k2).boundary_fold_deg, rel=1e-9)
+    mono = motion.summary()["monotone"]
+    assert not mono["ok"]
+    assert {(b["frame"], b["quantity"]) for b in mono["breaks"]} == {
+        (f, q) for f in (1, 2) for q in ("height_mm", "boundary_fold_deg")}
+    steady = RotationalMotion(d.with_keyframe(0, k2).with_keyframe(2, k0)).summary()["monotone"]
+    assert steady == {"ok": True, "breaks": []}
+
+
+def _fake_optimiser(monkeypatch, d, result, gap):
+    """optimise_state returning ``result``; every frame but the keyframes checked at ``gap``."""
+    from curvedfold.rotational import search
+
+    calls = []
+
+    def optimise(design, start, **kw):
+        calls.append(start)
+        return result, {"before": 1.0, "after": 0.1, "max": 0.2, "inadmissible": 0, "evaluations": 1}
+
+    def checks(design, states, **kw):
+        keys = set(dict(design.keyframes)) | {design.frames}
+        return [search.StateCheck(0.0 if f in keys else gap, 0.0, 0) for f in range(len(states))]
+
+    monkeypatch.setattr(search, "optimise_state", optimise)
+    monkeypatch.setattr(search, "frame_checks", checks)
+    return calls
+
+
+@pytest.mark.parametrize("gap, added", [(2.0, False), (3.0, True)])
+def test_a_keyframe_outside_its_neighbours_is_retried_then_rejected_or_reported(monkeypatch, gap, added):
+    from curvedfold.rotational import search
+
+    d = small_design(frames=2)
+    k0 = posed(d, folded(40.0))
+    calls = _fake_optimiser(monkeypatch, d, posed(d, folded(55.0)), gap)
+    out, log = optimise_keyframes(d.with_keyframe(0, k0), collisions=False)
+    assert len(calls) == search.MONOTONE_TRIES          # the next best starts were tried
+    (entry,) = log
+    assert entry["frame"] == 1 and "height_mm" in entry["non_monotone"]
+    assert "keyframes 0 and 2" in entry["non_monotone"]
+    # under the bound the interpolated frame stays; over it the keyframe is kept, and said so
+    assert (1 in dict(out.keyframes)) == added and entry.get("rejected", False) == (not added)
+
+
+def test_a_keyframe_between_its_neighbours_is_taken_at_the_first_try(monkeypatch):
+    d = small_design(frames=2)
+    calls = _fake_optimiser(monkeypatch, d, posed(d, folded(30.0)), 2.0)
+    out, log = optimise_keyframes(d.with_keyframe(0, posed(d, folded(40.0))), collisions=False)
+    assert len(calls) == 1 and 1 in dict(out.keyframes)
+    assert "non_monotone" not in log[0] and log[0]["tries"] == 1
+
+
 # -- bad input ------------------------------------------------------------------------------------------
 
 def spec(**rot):
@@ -405,10 +471,11 @@ def _rebuilds_the_same_motion(tmp_path, summary):
 
 def test_cli_writes_every_output_and_they_read_back(tmp_path):
     # every frame but the flat one a keyframe given in the spec: the CLI's own path without
-    # the optimiser (which test_cli_optimises_keyframes_then_writes_every_output runs, slow)
-    d = RotationalDesign(n=5, k2d=[0.001, 0.001], samples=40, frames=2)
-    text = SMALL.format(frames=2) + "".join(_keyframe_toml(f, posed(d, folded(a)))
-                                            for f, a in ((0, 40.0), (1, 20.0)))
+    # the optimiser (which test_cli_optimises_keyframes_then_writes_every_output runs, slow);
+    # 20 samples (the exporters' triangulation is most of this test's time)
+    d = RotationalDesign(n=5, k2d=[0.001, 0.001], samples=20, frames=2)
+    text = SMALL.replace("samples = 40", "samples = 20").format(frames=2) + "".join(
+        _keyframe_toml(f, posed(d, folded(a))) for f, a in ((0, 40.0), (1, 20.0)))
     (tmp_path / "s.toml").write_text(text)
     out = run_cli("rotational", "s.toml", "-o", "out", "--collisions", "--no-optimise",
                   "--target-radius", "150", cwd=tmp_path)
@@ -416,7 +483,14 @@ def test_cli_writes_every_output_and_they_read_back(tmp_path):
     summary = _read_back_outputs(tmp_path / "out", 2)
     assert summary["sphere"]["target_radius_mm"] == 150.0 and "target (R 150.0 mm)" in out.stdout
     assert summary["keyframes"] == [0, 1, 2]
-    _rebuilds_the_same_motion(tmp_path, summary)
+    assert summary["monotone"]["ok"] and "fall monotonically" in out.stdout
+    # the keyframes written build the same motion again (the library on the written spec;
+    # the slow test runs the CLI on it)
+    from curvedfold.spec import read_spec
+
+    again = RotationalMotion(read_spec(tmp_path / "out" / "small.keyframes.toml").design).summary()
+    assert [r["gap_mean"] for r in again["frame_reports"]] == pytest.approx(
+        [r["gap_mean"] for r in summary["frame_reports"]], abs=1e-6)
     _validate_files(tmp_path / "out", 2)
 
 

@@ -25,6 +25,7 @@ class RotationalReport(DevelopabilityReport):
     gap_bound: float = 2.5
     boundary_fold_max_deg: float = 0.0
     boundary_overfolded: int = 0
+    height_mm: float = 0.0
 
     @property
     def failures(self) -> list[str]:
@@ -91,7 +92,8 @@ class RotationalFrame:
         return RotationalReport(**fields, frame=self.frame, gap_mean=mean, gap_max=top,
                                 gap_bound=self.design.gap_bound,
                                 boundary_fold_max_deg=float(folds.max(initial=0.0)),
-                                boundary_overfolded=self.design.overfolded(seg.mesh(), self.state))
+                                boundary_overfolded=self.design.overfolded(seg.mesh(), self.state),
+                                height_mm=float(np.ptp(whole.vertices_3d[:, 2])))
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,10 +155,22 @@ class RotationalMotion:
             rows.append({"frame": r.frame, "t": float(self.t[r.frame]), "keyframe": r.frame in keys, **d})
         return rows
 
+    def monotone_breaks(self, *, collisions: bool = False) -> list[dict]:
+        """Steps f-1 -> f (0 folded .. F flat) where the height or the boundary fold rises
+        (:func:`curvedfold.rotational.search.monotone_breaks`)."""
+        from .search import Shape, monotone_breaks
+
+        return monotone_breaks([Shape(r.height_mm, r.boundary_fold_max_deg)
+                                for r in self.reports(collisions=collisions)])
+
     def summary(self, *, collisions: bool = False) -> dict:
+        """The gap JSON's content; ``monotone``: whether height and boundary fold fall frame
+        by frame to the flat sheet, and the steps where they rise (``breaks``)."""
         rows = self.frame_rows(collisions=collisions)
+        breaks = self.monotone_breaks(collisions=collisions)
         return {"name": self.name, "segments": self.design.n, "frames": self.n_frames,
                 "gap_bound_mm": self.design.gap_bound,
                 "keyframes": sorted(set(dict(self.design.keyframes)) | {self.design.frames}),
                 "gap_mean_max_mm": max(r["gap_mean"] for r in rows),
-                "ok": all(r["ok"] for r in rows), "frame_reports": rows}
+                "ok": all(r["ok"] for r in rows), "monotone": {"ok": not breaks, "breaks": breaks},
+                "frame_reports": rows}

@@ -24,6 +24,56 @@ FOLD_SCALES = np.arange(1.0, 0.24, -0.05)
 SLANT_LADDER = (0.0, 1.0, -1.0, 2.0, -2.0, 2.5, 3.0, -3.0, 4.0)
 #: the factors of the ruling-keeping torsion a keyframe is started from (:func:`_keyframe`)
 KEEP_FACTORS = (1.0, 0.85, 1.2, 0.7, 1.4)
+#: how many of :func:`_keyframe`'s starting states are optimised, best first, when the
+#: optimised state does not lie between its neighbouring keyframes (height, boundary fold)
+MONOTONE_TRIES = 3
+#: slack of the monotone test: mm of height, degrees of boundary fold
+MONOTONE_SLACK = (1e-3, 1e-3)
+
+
+class Shape(NamedTuple):
+    """What the unfolding must change monotonically (frame 0 folded .. F flat): the whole
+    model's height (its z extent, mm) and the boundary creases' largest fold (degrees)."""
+
+    height_mm: float
+    boundary_fold_deg: float
+
+
+def shape_of(design: RotationalDesign, state: State, *, samples: int | None = None,
+             mesh=None) -> Shape:
+    """:class:`Shape` of a state (segment 0's ``mesh`` in it when at hand): the segments
+    are segment 0 turned about the vertical axis, so segment 0 placed by the pose has the
+    whole model's height; the boundary fold is the whole model's (its boundary edges)."""
+    if not np.any(state.alpha):
+        return Shape(0.0, 0.0)
+    mesh = mesh if mesh is not None else design.segment(state, samples).mesh()
+    z = design.place(mesh.vertices_3d, state.pose, 0)[:, 2]
+    ri, li = design.boundary_vertices(mesh)
+    folds = np.abs(design._boundary_angles(mesh, state, ri, li))
+    return Shape(float(z.max() - z.min()), float(folds.max(initial=0.0)))
+
+
+def between(shape: Shape, before: Shape, after: Shape) -> list[str]:
+    """What of ``shape`` does not lie between the more folded ``before`` and the less
+    folded ``after`` (names and values; empty when it does)."""
+    out = []
+    for name, v, a, b, slack in zip(Shape._fields, shape, before, after, MONOTONE_SLACK):
+        lo, hi = min(a, b) - slack, max(a, b) + slack
+        if not lo <= v <= hi:
+            out.append(f"{name} {v:.4g} not between {b:.4g} and {a:.4g}")
+    return out
+
+
+def monotone_breaks(shapes) -> list[dict]:
+    """Frames (0 folded .. F flat) whose height or boundary fold rises on the way to the
+    flat sheet: ``{"frame", "quantity", "from", "to"}`` for each step f-1 -> f that grows."""
+    out = []
+    for f in range(1, len(shapes)):
+        for name, slack in zip(Shape._fields, MONOTONE_SLACK):
+            a, b = getattr(shapes[f - 1], name), getattr(shapes[f], name)
+            if b > a + slack:
+                out.append({"frame": f, "quantity": name, "from": a, "to": b})
+    return out
 
 
 class StateCheck(NamedTuple):
@@ -200,13 +250,17 @@ def frame_checks(design: RotationalDesign, states=None, *, samples: int | None =
 def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple[State, dict]:
     """Frame ``frame`` optimised as a keyframe: started from its interpolated state or
     from its alpha with the torsion that keeps the rulings of the keyframe before it
-    (times 0.7-1.4), whichever is admissible with the smallest gap once its pose is fitted."""
+    (times 0.7-1.4), whichever is admissible with the smallest gap once its pose is fitted.
+    The result must lie between the keyframes before and after it (:func:`between`: the
+    height and the boundary fold change monotonically); when it does not, the next best
+    starts are optimised (:data:`MONOTONE_TRIES` in all) and the first that does is taken,
+    else the one with the smallest gap, its ``info["non_monotone"]`` saying what breaks."""
     keys = dict(design.keyframes)
     before = max(k for k in keys if k < frame)
     interp = states[frame]
     kept = keep_rulings(keys[before], interp.alpha)
     starts = [interp] + [State(interp.alpha, f * kept, interp.pose) for f in KEEP_FACTORS]
-    best = None
+    ranked = []
     for st in starts:
         try:
             fm = design.segment(st, samples)
@@ -215,14 +269,26 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
             continue
         st = replace(st, pose=design.fit_pose(mesh, st.pose, design.aligned_pose(mesh)))
         mean, _, crossed = check_state(design, st, samples=samples, model=fm)
-        if best is None or (crossed > 0, mean) < best[0]:
-            best = ((crossed > 0, mean), st)
-    if best is None:
+        ranked.append(((crossed > 0, mean), len(ranked), st))
+    if not ranked:
         raise GeometryError(f"keyframe {frame}: no segment can be built from any of the"
                             f" {len(starts)} starting states (the interpolated state and the"
                             " torsions that keep the rulings of keyframe"
                             f" {before})", field="rotational.keyframe")
-    return optimise_state(design, best[1], samples=samples)
+    ranked.sort(key=lambda r: r[:2])
+    after = min((k for k in keys if k > frame), default=design.frames)     # F: the flat sheet
+    lo = shape_of(design, keys[before], samples=samples)
+    hi = shape_of(design, keys[after], samples=samples) if after in keys else Shape(0.0, 0.0)
+    tried = []
+    for _, _, st in ranked[:MONOTONE_TRIES]:
+        state, info = optimise_state(design, st, samples=samples)
+        breaks = between(shape_of(design, state, samples=samples), lo, hi)
+        if not breaks:
+            return state, {**info, "tries": len(tried) + 1}
+        tried.append((info["inadmissible"] > 0, info["after"], len(tried), state,
+                      {**info, "non_monotone": "; ".join(breaks) + f" (keyframes {before} and {after})"}))
+    _, _, n, state, info = min(tried, key=lambda t: t[:3])
+    return state, {**info, "tries": len(tried)}
 
 
 def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
@@ -236,9 +302,13 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
     keyframe (:func:`_keyframe`, :func:`optimise_state`) and interpolates again. Then, with
     ``collisions``, every other frame whose whole model passes through itself
     (:meth:`RotationalDesign.collisions`; typically neighbours crossing within a gap of an
-    interpolated frame) is made a keyframe the same way. Returns the design with its
-    keyframes and a log of what was done; ``progress(frame, info)`` is called after each
-    keyframe."""
+    interpolated frame) is made a keyframe the same way. A keyframe whose height or
+    boundary fold does not lie between its neighbouring keyframes' (:func:`_keyframe`
+    tries :data:`MONOTONE_TRIES` starts) is not added when the interpolated frame is
+    admissible and under the design's bound (its log entry has ``"rejected": True``); else
+    it is added and its log entry's ``"non_monotone"`` says what breaks. Returns the design
+    with its keyframes and a log of what was done; ``progress(frame, info)`` is called
+    after each keyframe (and each rejected one)."""
     bound = (design.gap_bound if bound is None else bound) * margin
     log = []
 
@@ -264,7 +334,15 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
         worst = max(bad, key=lambda f: (checks[f][2] > 0, checks[f][0]))
         tried.add(worst)
         state, info = _keyframe(design, worst, states, samples=samples)
-        add(worst, state, {**info, "before": float(checks[worst][0])})
+        info["before"] = float(checks[worst][0])
+        if ("non_monotone" in info and checks[worst].inadmissible == 0
+                and checks[worst].gap_mean <= design.gap_bound):
+            # the interpolated frame is under the design's bound: keep the motion monotone
+            log.append({"frame": worst, **info, "rejected": True})
+            if progress:
+                progress(worst, log[-1])
+            continue
+        add(worst, state, info)
     while collisions and len(dict(design.keyframes)) < limit:
         states = design.states()
         keyset = set(dict(design.keyframes)) | {design.frames}
