@@ -149,6 +149,7 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
         click.echo(f"folded state: least-squares sphere R {sph['fit_radius_mm']:.1f} mm; visible surfaces to"
                    f" the target (R {sph['target_radius_mm']:.1f} mm):"
                    f" RMS {100 * sph['rms_rel']:.2f} % and max {100 * sph['max_rel']:.2f} % of R"
+                   f" (its straight rulings alone keep the max >= {100 * sph['ruling_bound_rel']:.2f} %)"
                    f" ({sph['flap_faces']} of {sph['faces']} segment faces are flaps)")
     mono = summary["monotone"]
     if mono["ok"]:

@@ -436,6 +436,7 @@ def _read_back_outputs(o, frames):
 
     sph = summary["sphere"]
     assert sph["fit_radius_mm"] > 0 and 0 < sph["rms_rel"] <= sph["max_rel"]
+    assert 0 < sph["ruling_bound_rel"] < 1      # the exact bound of its straight rulings
     assert rows[-1]["sphere"] is None and all(r["sphere"]["faces"] > 0 for r in rows[:-1])
     panels = ET.parse(o / "small.gap.svg").getroot().findall("{http://www.w3.org/2000/svg}svg")
     assert len(panels) == 2 and "% of R" in ET.tostring(panels[1], encoding="unicode")

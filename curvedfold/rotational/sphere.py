@@ -17,6 +17,12 @@ and the *visible* curved surfaces of the folded state measured against a target 
   sphere (radius ``target_radius``, centre on the axis at the height that fits best; the
   fitted sphere when no target is given) as RMS and largest, also relative to the radius,
   and the share of flap faces.
+* :func:`chord_bound`, :func:`lune_bound` and :func:`ruling_bound` are exact lower bounds
+  on the largest distance, relative to the radius, that a surface holding straight
+  rulings can reach: a straight segment whose ends subtend the angle theta at the
+  sphere's centre has a point within ``rho cos(theta / 2)`` of the centre (rho the
+  farther end's distance), so no sphere of that centre is nearer to all its points than
+  ``tan^2(theta / 4)`` of its radius (docs/spheres.md).
 """
 
 from __future__ import annotations
@@ -27,7 +33,8 @@ import numpy as np
 
 from ..closest import point_mesh_distance
 
-__all__ = ["fit_sphere", "sphere_distance", "flap_faces", "visible_points", "sphere_metric"]
+__all__ = ["fit_sphere", "sphere_distance", "flap_faces", "visible_points", "sphere_metric",
+           "chord_bound", "lune_bound", "ruling_bound"]
 
 
 def fit_sphere(points: np.ndarray, *, on_axis: bool = False, radius: float | None = None,
@@ -91,11 +98,12 @@ def flap_faces(design, state, *, mesh=None, flap_mm: float | None = None) -> np.
     return np.array([bool(np.all(close[seg.face_indices[o[f]:o[f + 1]]])) for f in range(seg.n_faces)])
 
 
-def visible_points(design, state, *, mesh=None, flap_mm: float | None = None) -> tuple[np.ndarray, dict]:
+def visible_points(design, state, *, mesh=None, flap_mm: float | None = None,
+                   flap: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
     """Sample points (vertices and triangle centroids) of segment 0's visible faces, placed,
-    and ``{"flap_faces", "faces"}``."""
+    and ``{"flap_faces", "faces"}``; ``flap``: :func:`flap_faces` when at hand."""
     seg, p0 = _segment(design, state, mesh)
-    flap = flap_faces(design, state, mesh=seg, flap_mm=flap_mm)
+    flap = flap if flap is not None else flap_faces(design, state, mesh=seg, flap_mm=flap_mm)
     keep_tri = ~flap[seg.triangle_face]
     tri = seg.triangles[keep_tri]
     verts = np.unique(tri)
@@ -107,9 +115,13 @@ def sphere_metric(design, state, *, target_radius: float | None = None, mesh=Non
                   flap_mm: float | None = None) -> dict:
     """The sphere metric of a rotational design's state (module docstring): ``fit_radius_mm``,
     ``fit_centre_z_mm``, ``target_radius_mm``, ``target_centre_z_mm``, ``rms_mm``, ``max_mm``,
-    ``rms_rel``, ``max_rel`` (over the radius), ``flap_faces``, ``faces``. ``target_radius``
+    ``rms_rel``, ``max_rel`` (over the radius), ``ruling_bound_rel`` (:func:`ruling_bound`
+    at the target's centre: the least ``max_rel`` any radius could give these rulings),
+    ``flap_faces``, ``faces``. ``target_radius``
     None: the target is the fitted sphere itself."""
-    pts, counts = visible_points(design, state, mesh=mesh, flap_mm=flap_mm)
+    mesh = mesh if mesh is not None else design.segment(state).mesh()
+    flap = flap_faces(design, state, mesh=mesh, flap_mm=flap_mm)
+    pts, counts = visible_points(design, state, mesh=mesh, flap=flap)
     c_fit, r_fit = fit_sphere(pts, on_axis=True)
     if target_radius is None:
         c_t, r_t = c_fit, r_fit
@@ -119,7 +131,53 @@ def sphere_metric(design, state, *, target_radius: float | None = None, mesh=Non
     rms, top = float(np.sqrt(np.mean(d ** 2))), float(d.max())
     return {"fit_radius_mm": r_fit, "fit_centre_z_mm": float(c_fit[2]), "target_radius_mm": r_t,
             "target_centre_z_mm": float(c_t[2]), "rms_mm": rms, "max_mm": top,
-            "rms_rel": rms / r_t, "max_rel": top / r_t, **counts}
+            "rms_rel": rms / r_t, "max_rel": top / r_t,
+            "ruling_bound_rel": ruling_bound(design, state, c_t, mesh=mesh, flap=flap), **counts}
+
+
+def chord_bound(theta) -> np.ndarray:
+    """``tan^2(theta / 4)``: the least largest distance, over the sphere's radius, of the
+    points of a straight segment whose ends subtend ``theta`` (radians, 0..pi) at the
+    sphere's centre, for every radius. Proof: with ends at distances a, b <= rho from the
+    centre, the segment's point on the bisector of the angle lies at
+    ``2ab cos(theta/2) / (a + b) <= rho cos(theta/2)``; all points within R +- d of the
+    centre need ``(R + d) cos(theta/2) >= R - d``, i.e. ``d / R >= tan^2(theta / 4)``; a
+    chord of a sphere of radius rho, seen from its centre, reaches it (R = rho (1 + cos) / 2)."""
+    return np.tan(np.asarray(theta, dtype=float) / 4.0) ** 2
+
+
+def lune_bound(n: int, parts: int = 1) -> float:
+    """:func:`chord_bound` of a lune of angle 2 pi / n whose surface holds a straight ruling
+    from one edge to the other in the equator's plane (e.g. the horizontal rulings of an
+    n-gonal sweep, ori-revo's smooth limit), or across each of ``parts`` equal parts when
+    creases divide it along meridians: ``tan^2(pi / (2 n parts))``. 7.2 % for n = 6, 10.6 %
+    for 5, 4.0 % for 8; 1.7 %, 2.5 % and 1.0 % with one crease along the lune's middle."""
+    if n < 2 or parts < 1:
+        raise ValueError(f"expected n >= 2 and parts >= 1, got {n} and {parts}")
+    return float(chord_bound(2.0 * math.pi / (n * parts)))
+
+
+def ruling_bound(design, state, centre, *, mesh=None, flap_mm: float | None = None,
+                 flap: np.ndarray | None = None) -> float:
+    """The largest :func:`chord_bound` of a ruling of segment 0's visible faces (its ends'
+    angle at ``centre``): no sphere centred there has all the visible surfaces within a
+    smaller share of its radius (a lower bound on :func:`sphere_metric`'s ``max_rel`` with
+    that centre, up to the metric's sampling, which has the rulings' ends but not their
+    middles). ``flap``: :func:`flap_faces` when at hand."""
+    seg, p0 = _segment(design, state, mesh)
+    flap = flap if flap is not None else flap_faces(design, state, mesh=seg, flap_mm=flap_mm)
+    o, fi = seg.face_offsets, seg.face_indices
+    seen = set()
+    for f in np.flatnonzero(~flap):
+        ring = fi[o[f]:o[f + 1]].tolist()
+        seen.update((min(a, b), max(a, b)) for a, b in zip(ring, ring[1:] + ring[:1]))
+    e = seg.edges[seg.edge_kind == "ruling"]
+    e = np.array([r for r in e.tolist() if (min(r), max(r)) in seen]).reshape(-1, 2)
+    if not len(e):
+        return 0.0
+    u, v = p0[e[:, 0]] - centre, p0[e[:, 1]] - centre
+    cos = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1), 1e-300)
+    return float(chord_bound(np.arccos(np.clip(cos, -1.0, 1.0))).max())
 
 
 def motion_sphere_rows(motion, *, target_radius: float | None = None) -> list[dict | None]:
