@@ -171,13 +171,14 @@ class Controls:
 
 
 def solve(residuals, p0: np.ndarray, scale: np.ndarray, *, max_evaluations: int = 400,
-          f_scale: float = 2.0, bounds=(-np.inf, np.inf)):
+          f_scale: float = 2.0, bounds=(-np.inf, np.inf), ftol: float = 1e-8):
     """``least_squares`` with the soft-L1 loss over packed controls and a pose (a rotation
-    vector and a translation, mm) from ``p0``; ``scale`` the typical size of each value."""
+    vector and a translation, mm) from ``p0``; ``scale`` the typical size of each value;
+    ``ftol`` scipy's relative cost reduction at which it stops."""
     from scipy.optimize import least_squares
 
     return least_squares(residuals, p0, x_scale=scale, loss="soft_l1", f_scale=f_scale,
-                         max_nfev=max_evaluations, method="trf", bounds=bounds)
+                         max_nfev=max_evaluations, method="trf", bounds=bounds, ftol=ftol)
 
 
 def pose_matrix(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -14,9 +14,9 @@ and the rigid pose of the model in the target's frame, starting from the spec.
   residuals, so that the fitted state stays one sheet.
 
 Residuals: the signed distance of each target point (at most ``max_points``, drawn
-uniformly; a mesh target is sampled by area) to the model's surface (the nearest of the
-triangles of its ``candidates`` nearest triangle samples, closest point by Ericson's
-method, signed by that triangle's normal) over ``sigma`` mm, soft-L1 so that points off
+uniformly; a mesh target is sampled by area) to the model's surface (exact: the nearest
+point of the triangles not ruled out by a lower bound, by Ericson's method, signed by
+that triangle's normal) over ``sigma`` mm, soft-L1 so that points off
 the sheet or stray points cannot pull, plus the prior of the design's shape along the
 crease. The start pose is the best of a few rigid ICP runs (identity and the principal
 axes of the points against the model's, each sign). The result reports the distance of
@@ -61,52 +61,63 @@ def sample_target(points: np.ndarray, triangles: np.ndarray | None, count: int, 
     return t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
 
 
-def _barycentric(level: int) -> np.ndarray:
-    """The barycentric grid (i, j, k) / level, i + j + k = level, (s, 3)."""
-    i, j = np.meshgrid(np.arange(level + 1), np.arange(level + 1), indexing="ij")
-    keep = i + j <= level
-    i, j = i[keep], j[keep]
-    return np.c_[i, j, level - i - j] / level
+#: the relative cost reduction of one step at which a fit stops: with exact distances a fit
+#: reaches the noise in a few steps and then creeps along its poorly seen directions (the end
+#: control values) by 1e-7..1e-6 of the cost per step, to the evaluation limit
+FIT_FTOL = 1e-5
 
 
-def _triangle_samples(tri: np.ndarray, spacing: float = 6.0) -> tuple[np.ndarray, np.ndarray]:
-    """Points on triangles (m, 3, 3) about ``spacing`` mm apart (a barycentric grid per
-    triangle, finer on long ones) and the triangle of each."""
-    edge = np.max(np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2), axis=1)
-    level = np.clip(np.ceil(edge / spacing), 1, 20).astype(int)
-    pts, owner = [], []
-    for lv in np.unique(level):
-        idx = np.flatnonzero(level == lv)
-        w = _barycentric(int(lv))
-        pts.append(np.einsum("sk,mkd->msd", w, tri[idx]).reshape(-1, 3))
-        owner.append(np.repeat(idx, len(w)))
-    return np.vstack(pts), np.concatenate(owner)
-
-
-def _closest(points: np.ndarray, tri: np.ndarray, *, candidates: int = 8):
-    """The nearest point on the surface of triangles (m, 3, 3) to each point (n, 3), by the
-    triangles owning the ``candidates`` nearest triangle samples: ``(signed distance (n,),
-    nearest points (n, 3))``, signed by the triangle's normal."""
+def _closest(points: np.ndarray, tri: np.ndarray, *, chunk: int = 2_000_000):
+    """The nearest point on the surface of triangles (m, 3, 3) to each point (n, 3):
+    ``(signed distance (n,), nearest points (n, 3))``, signed by the triangle's normal.
+    Exact, and fast on the long thin triangles of ruled surfaces: a triangle is no nearer
+    than its longest edge less its height over that edge, so each point measures only the
+    triangles that this bound does not rule out given the nearest triangle of its nearest
+    vertex. (The owners of the nearest samples of the triangles, used before, missed the
+    nearest of long thin triangles: up to 2 mm too far on a third of the points of a
+    rotational model, and which they missed changed with the last bits of the mesh, so the
+    fit's finite differences jumped.)"""
     from scipy.spatial import cKDTree
 
-    samples, owner = _triangle_samples(tri)
-    k = min(candidates, len(samples))
-    _, idx = cKDTree(samples).query(points, k=k)
-    idx = np.atleast_2d(idx.T).T if k > 1 else idx[:, None]
-    cand = tri[owner[idx]]                                  # (n, k, 3, 3)
-    q = closest_on_triangles(points[:, None, :], cand)      # (n, k, 3)
-    d = np.linalg.norm(q - points[:, None, :], axis=2)
-    j = np.argmin(d, axis=1)
-    r = np.arange(len(points))
-    t = cand[r, j]
+    points = np.asarray(points, dtype=float)
+    tri = np.asarray(tri, dtype=float)
+    n, m = len(points), len(tri)
+    e = np.linalg.norm(tri[:, [1, 2, 0]] - tri, axis=2)                 # edges ab, bc, ca
+    k = np.argmax(e, axis=1)
+    a = tri[np.arange(m), k]
+    b = tri[np.arange(m), (k + 1) % 3]
+    c = tri[np.arange(m), (k + 2) % 3]
+    ab = b - a
+    ll = np.maximum((ab * ab).sum(-1), 1e-300)
+    height = np.linalg.norm(np.cross(ab, c - a), axis=1) / np.sqrt(ll)
+    # an upper bound: the triangles at the nearest vertex
+    verts = tri.reshape(-1, 3)
+    _, v = cKDTree(verts).query(points)
+    bound = np.linalg.norm(closest_on_triangles(points, tri[v // 3]) - points, axis=1)
+    best, near, face = np.full(n, np.inf), np.zeros((n, 3)), np.zeros(n, dtype=np.int64)
+    rows = max(1, chunk // max(m, 1))
+    for s in range(0, n, rows):
+        p = points[s:s + rows]
+        rel = p[:, None, :] - a[None]
+        lam = np.clip((rel * ab[None]).sum(-1) / ll[None], 0.0, 1.0)
+        off = rel - lam[..., None] * ab[None]
+        lower = np.sqrt((off * off).sum(-1)) - height[None]
+        pi, ti = np.nonzero(lower <= bound[s:s + rows, None] + 1e-9)
+        qi = closest_on_triangles(p[pi], tri[ti])
+        di = np.linalg.norm(qi - p[pi], axis=1)
+        order = np.lexsort((di, pi))                                    # each point's nearest first
+        first = order[np.r_[True, pi[order][1:] != pi[order][:-1]]]
+        at = s + pi[first]
+        best[at], near[at], face[at] = di[first], qi[first], ti[first]
+    t = tri[face]
     normal = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    side = np.sign(np.einsum("ij,ij->i", points - q[r, j], normal))
-    return np.where(side == 0, 1.0, side) * d[r, j], q[r, j]
+    side = np.sign(np.einsum("ij,ij->i", points - near, normal))
+    return np.where(side == 0, 1.0, side) * best, near
 
 
-def _signed_distance(points: np.ndarray, tri: np.ndarray, *, candidates: int = 8) -> np.ndarray:
+def _signed_distance(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     """Signed distance of points (n, 3) to the surface of triangles (m, 3, 3) (:func:`_closest`)."""
-    return _closest(points, tri, candidates=candidates)[0]
+    return _closest(points, tri)[0]
 
 
 # -- what is fitted: one crease, or a rotational design ------------------------------------
@@ -313,7 +324,7 @@ def fit_target(model, points: np.ndarray, *, triangles: np.ndarray | None = None
         return np.r_[d / sigma, prob.extra(p[:n])]
 
     start_rms = float(np.sqrt(np.mean(point_mesh_distance((pts - t0) @ R0, tri0)[0] ** 2)))
-    sol = solve(residuals, p0, scale, max_evaluations=max_evaluations, f_scale=2.0)
+    sol = solve(residuals, p0, scale, max_evaluations=max_evaluations, f_scale=2.0, ftol=FIT_FTOL)
     x, report = _admissible(prob, sol.x, p0, n)
     values = x[:n]
     R, t = pose_matrix(x[n:])

@@ -192,8 +192,11 @@ def test_cli_fit_writes_a_spec_that_builds_the_fitted_design(tmp_path, known):
     assert run.exit_code == 0, run.output
     assert "RMS" in run.output and "alpha[0]" in run.output and "developability" in run.output
     rep = json.loads((tmp_path / "fit.json").read_text())
-    assert rep["rms_mm"] < 0.2 and set(rep["controls"]) == set(Controls(model).names)
-    assert np.allclose(rep["pose"]["translation_mm"], [5.0, -3.0, 2.0], atol=0.5)
+    # exact distances: the fit returns to the design and the shift (measured 1e-8 mm RMS, the
+    # shift to 1e-8 mm; with the old nearest-candidate search it stopped early, 0.5 mm off
+    # on one machine and not on another)
+    assert rep["rms_mm"] < 1e-3 and set(rep["controls"]) == set(Controls(model).names)
+    assert np.allclose(rep["pose"]["translation_mm"], [5.0, -3.0, 2.0], atol=1e-3)
     again = read_spec(tmp_path / "fit.toml").model()
     alpha = [rep["controls"][f"alpha[{i}]"]["fitted"] for i in range(len(again.creases[0].controls["alpha"]))]
     assert np.allclose(again.creases[0].controls["alpha"], alpha, rtol=0, atol=1e-12)
@@ -240,10 +243,13 @@ def test_fit_of_a_rotational_design_moves_its_folded_state_towards_the_points():
     pts += np.random.default_rng(0).normal(scale=0.3, size=pts.shape)
     start = State(truth.alpha - np.radians(2.0), 0.9 * truth.tau, truth.pose)
     fit = fit_target(design.with_keyframe(0, start), pts, max_points=800, pose=(np.eye(3), np.zeros(3)))
-    # Reached 0.35 of the start when written; since the rotational pose fit uses the gap's own
-    # Jacobian (65b00fa) the same fit stops at 0.61 (1.37 of 2.26 mm). Issue 19 stays open on it.
-    assert fit.rms_mm < 0.7 * fit.start_rms_mm
-    assert np.degrees(np.abs(fit.values[:4] - truth.alpha))[:3].max() < 2.5
+    # Measured 0.136 of the start (0.307 of 2.26 mm: the noise), alpha within 0.35 degrees,
+    # 19 steps, 75 s CPU on the loaded machine, since the distances are exact (target._closest). The candidate search before missed the
+    # nearest of the long thin triangles by up to 2 mm and jumped with the mesh's last bits:
+    # the finite differences broke and the fit stopped early (xtol) at 0.35-0.61 of the start.
+    assert fit.rms_mm < 0.35 * fit.start_rms_mm
+    assert fit.rms_mm < 1.3 * 0.3
+    assert np.degrees(np.abs(fit.values[:4] - truth.alpha)).max() < 0.5
     assert 0 in dict(fit.fitted.keyframes)
 
 
@@ -256,3 +262,21 @@ def test_a_fit_of_a_sheet_with_added_creases_is_refused_in_one_line(tmp_path):
                                     str(tmp_path / "t.csv"), "-o", str(tmp_path / "o.toml")])
     assert run.exit_code == 1 and "added creases" in run.output
     assert len(run.output.strip().splitlines()) == 1 and not (tmp_path / "o.toml").exists()
+
+
+def test_nearest_points_are_exact_on_long_thin_triangles():
+    """The ruled strips of a folded sheet are triangles 300 mm long and a few wide; every
+    point's distance is the brute-force one, signed by the nearest triangle's normal."""
+    from curvedfold.closest import point_mesh_distance
+    from curvedfold.target import _closest
+
+    rng = np.random.default_rng(3)
+    s = np.linspace(0.0, 1.0, 61)
+    lo = np.c_[20 * np.cos(2 * s), 20 * np.sin(2 * s), 5 * s]                 # the crease side
+    hi = np.c_[300 * np.cos(2 * s + 0.1), 300 * np.sin(2 * s + 0.1), 40 * s ** 2]   # the rim
+    tri = np.concatenate([np.stack([lo[:-1], hi[:-1], hi[1:]], 1), np.stack([lo[:-1], hi[1:], lo[1:]], 1)])
+    pts = tri[rng.integers(len(tri), size=400)].mean(axis=1) + rng.normal(scale=4.0, size=(400, 3))
+    d, near = _closest(pts, tri)
+    brute, _ = point_mesh_distance(pts, tri)
+    np.testing.assert_allclose(np.abs(d), brute, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(near - pts, axis=1), brute, rtol=0, atol=1e-9)
