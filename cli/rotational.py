@@ -90,7 +90,7 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
                 why = ", its segments passed through each other" if info.get("collided") else ""
                 if info.get("rejected"):
                     say(f"{name}: frame {frame}: not made a keyframe (mean gap {info['before']:.3g} mm"
-                        f" interpolated, under the bound): the optimised state's {info['non_monotone']}")
+                        f" interpolated, under the bound): the optimised state left {info['non_monotone']}")
                     return
                 if "non_monotone" in info:
                     why += f"; not monotone: {info['non_monotone']}"
@@ -106,8 +106,10 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
             summary["monotone"]["notes"] = ["keyframes given in the spec (--no-optimise)"]
         else:
             summary["monotone"]["notes"] = [
-                f"frame {e['frame']}: " + ("not a keyframe" if e.get("rejected") else "keyframe")
-                + f", the optimised state's {e['non_monotone']}" for e in log if "non_monotone" in e]
+                f"frame {e['frame']}: not a keyframe (the optimised state left {e['non_monotone']})"
+                if e.get("rejected") else
+                f"frame {e['frame']}: a keyframe although {e['non_monotone']}, because its interpolated"
+                f" state had {e.get('why', 'a gap over the bound')}" for e in log if "non_monotone" in e]
         rows = summary["frame_reports"]
         spheres = motion_sphere_rows(motion, target_radius=target_radius)
         for r, sph in zip(rows, spheres):

@@ -289,6 +289,13 @@ def test_a_motion_that_folds_further_on_the_way_to_flat_is_reported_not_monotone
         (f, q) for f in (1, 2) for q in ("height_mm", "boundary_fold_deg")}
     steady = RotationalMotion(d.with_keyframe(0, k2).with_keyframe(2, k0)).summary()["monotone"]
     assert steady == {"ok": True, "breaks": []}
+    # what the keyframe search checks over a keyframe's span, interpolated frames included
+    from curvedfold.rotational.search import span_breaks
+
+    text = span_breaks(d.with_keyframe(0, k0).with_keyframe(2, k2), 0, 4)
+    assert [t.split()[:3] for t in text] == [["frame", "1", "height_mm"], ["frame", "1", "boundary_fold_deg"],
+                                            ["frame", "2", "height_mm"], ["frame", "2", "boundary_fold_deg"]]
+    assert span_breaks(d.with_keyframe(0, k2).with_keyframe(2, k0), 0, 4) == []
 
 
 def _fake_optimiser(monkeypatch, d, result, gap):

@@ -53,15 +53,16 @@ def shape_of(design: RotationalDesign, state: State, *, samples: int | None = No
     return Shape(float(z.max() - z.min()), float(folds.max(initial=0.0)))
 
 
-def between(shape: Shape, before: Shape, after: Shape) -> list[str]:
-    """What of ``shape`` does not lie between the more folded ``before`` and the less
-    folded ``after`` (names and values; empty when it does)."""
-    out = []
-    for name, v, a, b, slack in zip(Shape._fields, shape, before, after, MONOTONE_SLACK):
-        lo, hi = min(a, b) - slack, max(a, b) + slack
-        if not lo <= v <= hi:
-            out.append(f"{name} {v:.4g} not between {b:.4g} and {a:.4g}")
-    return out
+def span_breaks(design: RotationalDesign, before: int, after: int, *, samples: int | None = None) -> list[str]:
+    """The steps of frames ``before`` .. ``after`` (keyframes, or F the flat sheet) of a
+    design's motion where the height or the boundary fold rises (:func:`monotone_breaks`),
+    described: interpolated frames are linear in alpha, tau and the pose, their height and
+    fold are not, so a keyframe between its neighbours can still leave a frame beside it
+    out of order."""
+    states = design.states()
+    shapes = [shape_of(design, states[f], samples=samples) for f in range(before, after + 1)]
+    return [f"frame {before + b['frame']} {b['quantity']} {b['from']:.4g} -> {b['to']:.4g}"
+            for b in monotone_breaks(shapes)]
 
 
 def monotone_breaks(shapes) -> list[dict]:
@@ -251,8 +252,9 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
     """Frame ``frame`` optimised as a keyframe: started from its interpolated state or
     from its alpha with the torsion that keeps the rulings of the keyframe before it
     (times 0.7-1.4), whichever is admissible with the smallest gap once its pose is fitted.
-    The result must lie between the keyframes before and after it (:func:`between`: the
-    height and the boundary fold change monotonically); when it does not, the next best
+    The frames from the keyframe before it to the one after it must then unfold
+    monotonically (:func:`span_breaks`: height and boundary fold fall frame by frame,
+    the interpolated frames included); when they do not, the next best
     starts are optimised (:data:`MONOTONE_TRIES` in all) and the first that does is taken,
     else the one with the smallest gap, its ``info["non_monotone"]`` saying what breaks."""
     keys = dict(design.keyframes)
@@ -277,12 +279,10 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
                             f" {before})", field="rotational.keyframe")
     ranked.sort(key=lambda r: r[:2])
     after = min((k for k in keys if k > frame), default=design.frames)     # F: the flat sheet
-    lo = shape_of(design, keys[before], samples=samples)
-    hi = shape_of(design, keys[after], samples=samples) if after in keys else Shape(0.0, 0.0)
     tried = []
     for _, _, st in ranked[:MONOTONE_TRIES]:
         state, info = optimise_state(design, st, samples=samples)
-        breaks = between(shape_of(design, state, samples=samples), lo, hi)
+        breaks = span_breaks(design.with_keyframe(frame, state), before, after, samples=samples)
         if not breaks:
             return state, {**info, "tries": len(tried) + 1}
         tried.append((info["inadmissible"] > 0, info["after"], len(tried), state,
@@ -302,11 +302,13 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
     keyframe (:func:`_keyframe`, :func:`optimise_state`) and interpolates again. Then, with
     ``collisions``, every other frame whose whole model passes through itself
     (:meth:`RotationalDesign.collisions`; typically neighbours crossing within a gap of an
-    interpolated frame) is made a keyframe the same way. A keyframe whose height or
-    boundary fold does not lie between its neighbouring keyframes' (:func:`_keyframe`
-    tries :data:`MONOTONE_TRIES` starts) is not added when the interpolated frame is
+    interpolated frame) is made a keyframe the same way. A keyframe that leaves the
+    frames from its neighbouring keyframe before to the one after it out of order in
+    height or boundary fold (:func:`span_breaks`; :func:`_keyframe` tries
+    :data:`MONOTONE_TRIES` starts) is not added when the interpolated frame is
     admissible and under the design's bound (its log entry has ``"rejected": True``); else
-    it is added and its log entry's ``"non_monotone"`` says what breaks. Returns the design
+    it is added and its log entry's ``"non_monotone"`` says what breaks (and ``"why"`` why
+    the frame needed a keyframe). Returns the design
     with its keyframes and a log of what was done; ``progress(frame, info)`` is called
     after each keyframe (and each rejected one)."""
     bound = (design.gap_bound if bound is None else bound) * margin
@@ -335,6 +337,9 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
         tried.add(worst)
         state, info = _keyframe(design, worst, states, samples=samples)
         info["before"] = float(checks[worst][0])
+        info["why"] = (f"{checks[worst].inadmissible} inadmissible (crossing rulings or boundary"
+                       " creases folded through 180 degrees)" if checks[worst].inadmissible
+                       else f"mean gap {checks[worst].gap_mean:.3g} mm")
         if ("non_monotone" in info and checks[worst].inadmissible == 0
                 and checks[worst].gap_mean <= design.gap_bound):
             # the interpolated frame is under the design's bound: keep the motion monotone
@@ -353,5 +358,5 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
         tried.add(hit)
         state, info = _keyframe(design, hit, states, samples=samples)
         add(hit, state, {**info, "before": float(check_state(design, states[hit], samples=samples)[0]),
-                         "collided": True})
+                         "collided": True, "why": "its segments passed through each other"})
     return design, log
