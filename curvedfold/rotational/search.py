@@ -256,7 +256,7 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
     monotonically (:func:`span_breaks`: height and boundary fold fall frame by frame,
     the interpolated frames included); when they do not, the next best
     starts are optimised (:data:`MONOTONE_TRIES` in all) and the first that does is taken,
-    else the one with the smallest gap, its ``info["non_monotone"]`` saying what breaks."""
+    else the best start's, its ``info["non_monotone"]`` saying what breaks."""
     keys = dict(design.keyframes)
     before = max(k for k in keys if k < frame)
     interp = states[frame]
@@ -287,7 +287,9 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
             return state, {**info, "tries": len(tried) + 1}
         tried.append((info["inadmissible"] > 0, info["after"], len(tried), state,
                       {**info, "non_monotone": "; ".join(breaks) + f" (keyframes {before} and {after})"}))
-    _, _, n, state, info = min(tried, key=lambda t: t[:3])
+    # none unfolds in order: the first (the best start's, what the search took before the
+    # monotone test) is kept
+    _, _, n, state, info = tried[0]
     return state, {**info, "tries": len(tried)}
 
 
