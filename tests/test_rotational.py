@@ -333,6 +333,26 @@ def test_a_keyframe_outside_its_neighbours_is_retried_then_rejected_or_reported(
     assert (1 in dict(out.keyframes)) == added and entry.get("rejected", False) == (not added)
 
 
+def test_a_keyframe_in_order_is_not_taken_for_one_that_is_less_admissible(monkeypatch):
+    from curvedfold.rotational import search
+
+    d = small_design(frames=2)
+    early, late = posed(d, folded(55.0)), posed(d, folded(30.0))   # out of order, in order
+    calls = _fake_optimiser(monkeypatch, d, None, 3.0)
+    results = iter([(early, 0), (late, 4), (late, 0)])
+
+    def optimise(design, start, **kw):
+        calls.append(start)
+        state, bad = next(results)
+        return state, {"before": 1.0, "after": 0.1, "max": 0.2, "inadmissible": bad, "evaluations": 1}
+
+    monkeypatch.setattr(search, "optimise_state", optimise)
+    out, log = optimise_keyframes(d.with_keyframe(0, posed(d, folded(40.0))), collisions=False)
+    # the second try is in order but inadmissible: the third, in order and admissible, is taken
+    assert len(calls) == 3 and log[0]["tries"] == 3 and "non_monotone" not in log[0]
+    assert np.allclose(dict(out.keyframes)[1].alpha, late.alpha)
+
+
 def test_a_keyframe_between_its_neighbours_is_taken_at_the_first_try(monkeypatch):
     d = small_design(frames=2)
     calls = _fake_optimiser(monkeypatch, d, posed(d, folded(30.0)), 2.0)

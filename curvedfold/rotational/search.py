@@ -255,8 +255,9 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
     The frames from the keyframe before it to the one after it must then unfold
     monotonically (:func:`span_breaks`: height and boundary fold fall frame by frame,
     the interpolated frames included); when they do not, the next best
-    starts are optimised (:data:`MONOTONE_TRIES` in all) and the first that does is taken,
-    else the best start's, its ``info["non_monotone"]`` saying what breaks."""
+    starts are optimised (:data:`MONOTONE_TRIES` in all) and the first that does, and is
+    no less admissible (:func:`check_state`) than the best start's result, is taken; else
+    the best start's, its ``info["non_monotone"]`` saying what breaks."""
     keys = dict(design.keyframes)
     before = max(k for k in keys if k < frame)
     interp = states[frame]
@@ -283,7 +284,9 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
     for _, _, st in ranked[:MONOTONE_TRIES]:
         state, info = optimise_state(design, st, samples=samples)
         breaks = span_breaks(design.with_keyframe(frame, state), before, after, samples=samples)
-        if not breaks:
+        # in order, and no less admissible than the best start's result: a frame that needed a
+        # keyframe is not traded for an inadmissible one
+        if not breaks and (not tried or info["inadmissible"] <= tried[0][4]["inadmissible"]):
             return state, {**info, "tries": len(tried) + 1}
         tried.append((info["inadmissible"] > 0, info["after"], len(tried), state,
                       {**info, "non_monotone": "; ".join(breaks) + f" (keyframes {before} and {after})"}))
