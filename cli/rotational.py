@@ -47,11 +47,14 @@ def keyframes_toml(design) -> str:
 @click.option("--no-optimise", is_flag=True, help="Use the spec's keyframes as they are.")
 @click.option("--target-radius", "target_radius", type=click.FloatRange(min=1.0, max=1e5), default=None,
               help="Radius of the target sphere for the sphere metric, mm [the least-squares sphere].")
+@click.option("--monotone", is_flag=True,
+              help="Accept only keyframes that keep the unfolding in order (height and boundary fold"
+                   " falling frame by frame), where an admissible one is found.")
 @click.option("--collisions", is_flag=True,
               help="Also count faces of the whole model passing through each other (slow).")
 @overwrite_option
 @min_edge_option
-def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwrite, min_edge):
+def command(spec, out_dir, bound, no_optimise, target_radius, monotone, collisions, overwrite, min_edge):
     """Build the rotational design SPEC: unless it has them (or --no-optimise), compute the
     folded state and add keyframes until every frame's mean gap between segments is under
     the bound; write DIR/NAME.svg and .fold (the whole crease pattern and the folded
@@ -99,7 +102,7 @@ def command(spec, out_dir, bound, no_optimise, target_radius, collisions, overwr
 
             say(f"{name}: computing the folded state (frame 0), then keyframes until every frame's"
                 f" mean gap is under {GAP_MARGIN * design.gap_bound:.3g} mm")
-            design, log = optimise_keyframes(design, progress=progress)
+            design, log = optimise_keyframes(design, progress=progress, monotone=monotone)
         motion = RotationalMotion(design)
         summary = motion.summary(collisions=collisions)
         if no_optimise:

@@ -324,7 +324,7 @@ def test_a_keyframe_outside_its_neighbours_is_retried_then_rejected_or_reported(
     d = small_design(frames=2)
     k0 = posed(d, folded(40.0))
     calls = _fake_optimiser(monkeypatch, d, posed(d, folded(55.0)), gap)
-    out, log = optimise_keyframes(d.with_keyframe(0, k0), collisions=False)
+    out, log = optimise_keyframes(d.with_keyframe(0, k0), collisions=False, monotone=True)
     assert len(calls) == search.MONOTONE_TRIES          # the next best starts were tried
     (entry,) = log
     assert entry["frame"] == 1 and "height_mm" in entry["non_monotone"]
@@ -347,7 +347,7 @@ def test_a_keyframe_in_order_is_not_taken_for_one_that_is_less_admissible(monkey
         return state, {"before": 1.0, "after": 0.1, "max": 0.2, "inadmissible": bad, "evaluations": 1}
 
     monkeypatch.setattr(search, "optimise_state", optimise)
-    out, log = optimise_keyframes(d.with_keyframe(0, posed(d, folded(40.0))), collisions=False)
+    out, log = optimise_keyframes(d.with_keyframe(0, posed(d, folded(40.0))), collisions=False, monotone=True)
     # the second try is in order but inadmissible: the third, in order and admissible, is taken
     assert len(calls) == 3 and log[0]["tries"] == 3 and "non_monotone" not in log[0]
     assert np.allclose(dict(out.keyframes)[1].alpha, late.alpha)
@@ -356,7 +356,7 @@ def test_a_keyframe_in_order_is_not_taken_for_one_that_is_less_admissible(monkey
 def test_a_keyframe_between_its_neighbours_is_taken_at_the_first_try(monkeypatch):
     d = small_design(frames=2)
     calls = _fake_optimiser(monkeypatch, d, posed(d, folded(30.0)), 2.0)
-    out, log = optimise_keyframes(d.with_keyframe(0, posed(d, folded(40.0))), collisions=False)
+    out, log = optimise_keyframes(d.with_keyframe(0, posed(d, folded(40.0))), collisions=False, monotone=True)
     assert len(calls) == 1 and 1 in dict(out.keyframes)
     assert "non_monotone" not in log[0] and log[0]["tries"] == 1
 

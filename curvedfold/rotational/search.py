@@ -248,7 +248,8 @@ def frame_checks(design: RotationalDesign, states=None, *, samples: int | None =
     return [check_state(design, s, samples=samples) for s in (states or design.states())]
 
 
-def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple[State, dict]:
+def _keyframe(design: RotationalDesign, frame: int, states, *, samples,
+              monotone: bool = True) -> tuple[State, dict]:
     """Frame ``frame`` optimised as a keyframe: started from its interpolated state or
     from its alpha with the torsion that keeps the rulings of the keyframe before it
     (times 0.7-1.4), whichever is admissible with the smallest gap once its pose is fitted.
@@ -280,6 +281,8 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
                             f" {before})", field="rotational.keyframe")
     ranked.sort(key=lambda r: r[:2])
     after = min((k for k in keys if k > frame), default=design.frames)     # F: the flat sheet
+    if not monotone:
+        return optimise_state(design, ranked[0][2], samples=samples)
     tried = []
     for _, _, st in ranked[:MONOTONE_TRIES]:
         state, info = optimise_state(design, st, samples=samples)
@@ -298,7 +301,7 @@ def _keyframe(design: RotationalDesign, frame: int, states, *, samples) -> tuple
 
 def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
                        margin: float = GAP_MARGIN, collisions: bool = True, samples: int | None = None,
-                       progress=None, max_keyframes: int | None = None):
+                       progress=None, max_keyframes: int | None = None, monotone: bool = False):
     """The folded state (keyframe 0, from :func:`folded_state` unless the design has one)
     and further keyframes until every frame's mean gap is under ``margin`` times ``bound``
     (the design's ``gap_bound`` by default; the margin keeps frames clear of the bound
@@ -307,7 +310,10 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
     keyframe (:func:`_keyframe`, :func:`optimise_state`) and interpolates again. Then, with
     ``collisions``, every other frame whose whole model passes through itself
     (:meth:`RotationalDesign.collisions`; typically neighbours crossing within a gap of an
-    interpolated frame) is made a keyframe the same way. A keyframe that leaves the
+    interpolated frame) is made a keyframe the same way. With ``monotone`` (off by default:
+    on sphere-n6-skew the keyframes it chooses leave frame 19 inadmissible, exit 1, where the
+    search without it leaves the boundary fold rising at frames 15-18 but every frame
+    admissible), a keyframe that leaves the
     frames from its neighbouring keyframe before to the one after it out of order in
     height or boundary fold (:func:`span_breaks`; :func:`_keyframe` tries
     :data:`MONOTONE_TRIES` starts) is not added when the interpolated frame is
@@ -340,7 +346,7 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
             break
         worst = max(bad, key=lambda f: (checks[f][2] > 0, checks[f][0]))
         tried.add(worst)
-        state, info = _keyframe(design, worst, states, samples=samples)
+        state, info = _keyframe(design, worst, states, samples=samples, monotone=monotone)
         info["before"] = float(checks[worst][0])
         info["why"] = (f"{checks[worst].inadmissible} inadmissible (crossing rulings or boundary"
                        " creases folded through 180 degrees)" if checks[worst].inadmissible
@@ -361,7 +367,7 @@ def optimise_keyframes(design: RotationalDesign, *, bound: float | None = None,
         if hit is None:
             break
         tried.add(hit)
-        state, info = _keyframe(design, hit, states, samples=samples)
+        state, info = _keyframe(design, hit, states, samples=samples, monotone=monotone)
         add(hit, state, {**info, "before": float(check_state(design, states[hit], samples=samples)[0]),
                          "collided": True, "why": "its segments passed through each other"})
     return design, log
