@@ -9,8 +9,8 @@ been raised in steps and the solver stepped until the shape stops changing or th
 ends, the largest axial strain of any edge and the RMS distance to curvedfold's folded state
 (rigid fit, no reflection) are under the bounds below.
 
-Budgets (CI has 90 minutes for everything): STEPS solver steps per file (about 1 minute of
-software WebGL), the fold percent raised 0.25, 0.5, 0.75, 1.0 (1,000 steps each before the
+Budgets (CI has 90 minutes for everything): STEPS solver steps per file (18-39 s of
+software WebGL a core example, measured on the loaded 2-core machine), the fold percent raised 0.25, 0.5, 0.75, 1.0 (1,000 steps each before the
 last), the app's Damping setting at 0.03 (origami_simulator.DAMPING: at the app's default 0.45
 every beam's damping also brakes a flap turning rigidly about its crease, and the fold creeps
 towards the same rest state with a time constant of about 30,000 steps). The rest state is
