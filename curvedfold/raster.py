@@ -92,43 +92,51 @@ def rasterise(tri: np.ndarray, *, lo, cells: float, size) -> np.ndarray:
     return out.reshape(rows, cols)
 
 
-def cast(tri: np.ndarray, rays: np.ndarray, *, cells: float) -> Hits:
-    """Intersect rays ``(..., 3)`` (normalised, z = 1) with triangles ``(T, 3, 3)``."""
+def cast(tri: np.ndarray, rays: np.ndarray, *, cells: float, chunk: int | None = None) -> Hits:
+    """Intersect rays ``(..., 3)`` (normalised, z = 1) with triangles ``(T, 3, 3)``.
+
+    ``chunk``: the rays are met ``chunk`` at a time against the one grid, so that the
+    temporary arrays stay a chunk's (the same hits, bit for bit); ``None``: all at once."""
     shape = rays.shape[:-1]
     r = rays.reshape(-1, 3)
     lo, size = _grid_for(r[:, :2], cells)
     grid = rasterise(tri, lo=lo, cells=cells, size=size)
-    j = np.clip(np.rint((r[:, 0] - lo[0]) * cells), 0, size[0] - 1).astype(np.int64)
-    i = np.clip(np.rint((r[:, 1] - lo[1]) * cells), 0, size[1] - 1).astype(np.int64)
-    hit = grid[i, j]
-    tri_out = np.full(len(r), -1, dtype=np.int64)
-    point = np.zeros((len(r), 3))
-    bary = np.zeros((len(r), 3))
-    cos = np.zeros(len(r))
+    n = len(r)
+    tri_out = np.full(n, -1, dtype=np.int64)
+    point = np.zeros((n, 3))
+    bary = np.zeros((n, 3))
+    cos = np.zeros(n)
     # per triangle: the plane and the dual basis that gives barycentric coordinates
     p0, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    n = np.cross(e1, e2)
+    nrm = np.cross(e1, e2)
     with np.errstate(divide="ignore", invalid="ignore"):
-        unit = n / np.linalg.norm(n, axis=1, keepdims=True)
+        unit = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
         offset = np.einsum("ij,ij->i", unit, p0)
         d00, d01, d11 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
         den = (d00 * d11 - d01 * d01)[:, None]
         u1 = (d11[:, None] * e1 - d01[:, None] * e2) / den
         u2 = (d00[:, None] * e2 - d01[:, None] * e1) / den
-        sel = np.flatnonzero(hit >= 0)
-        h, rs = hit[sel], r[sel]
-        along = np.einsum("ij,ij->i", unit[h], rs)
-        s = offset[h] / along
-        p = s[:, None] * rs
-        q = p - p0[h]
-        b1 = np.einsum("ij,ij->i", q, u1[h])
-        b2 = np.einsum("ij,ij->i", q, u2[h])
-        c = -along / np.linalg.norm(rs, axis=1)
-    good = np.isfinite(s) & (s > 0) & np.isfinite(b1) & np.isfinite(b2)
-    sel, s_hit = sel[good], h[good]
-    tri_out[sel] = s_hit
-    point[sel] = p[good]
-    bary[sel] = np.stack([1 - b1 - b2, b1, b2], axis=-1)[good]
-    cos[sel] = c[good]
+    step = n if chunk is None else max(1, int(chunk))
+    for a in range(0, n, step):
+        rc = r[a:a + step]
+        j = np.clip(np.rint((rc[:, 0] - lo[0]) * cells), 0, size[0] - 1).astype(np.int64)
+        i = np.clip(np.rint((rc[:, 1] - lo[1]) * cells), 0, size[1] - 1).astype(np.int64)
+        hit = grid[i, j]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sel = np.flatnonzero(hit >= 0)
+            h, rs = hit[sel], rc[sel]
+            along = np.einsum("ij,ij->i", unit[h], rs)
+            s = offset[h] / along
+            p = s[:, None] * rs
+            q = p - p0[h]
+            b1 = np.einsum("ij,ij->i", q, u1[h])
+            b2 = np.einsum("ij,ij->i", q, u2[h])
+            c = -along / np.linalg.norm(rs, axis=1)
+        good = np.isfinite(s) & (s > 0) & np.isfinite(b1) & np.isfinite(b2)
+        at = a + sel[good]
+        tri_out[at] = h[good]
+        point[at] = p[good]
+        bary[at] = np.stack([1 - b1 - b2, b1, b2], axis=-1)[good]
+        cos[at] = c[good]
     return Hits(tri_out.reshape(shape), point.reshape(*shape, 3), bary.reshape(*shape, 3),
                 cos.reshape(shape))

@@ -20,48 +20,9 @@ __all__ = ["Hits", "cast", "cast_in_chunks", "rasterise"]
 
 
 def cast_in_chunks(tri: np.ndarray, rays: np.ndarray, *, cells: float, chunk: int = 1 << 18) -> Hits:
-    """:func:`cast`, with the same grid for all the rays ``(..., 3)`` but the rays met in chunks
-    of ``chunk``, so that its temporary arrays stay a chunk's (the same hits, bit for bit)."""
-    shape = rays.shape[:-1]
-    r = rays.reshape(-1, 3)
-    lo, size = _grid_for(r[:, :2], cells)
-    grid = rasterise(tri, lo=lo, cells=cells, size=size)
-    n = len(r)
-    tri_out = np.full(n, -1, dtype=np.int64)
-    point = np.zeros((n, 3))
-    bary = np.zeros((n, 3))
-    cos = np.zeros(n)
-    p0, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    nrm = np.cross(e1, e2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        unit = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
-        offset = np.einsum("ij,ij->i", unit, p0)
-        d00, d01, d11 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
-        den = (d00 * d11 - d01 * d01)[:, None]
-        u1 = (d11[:, None] * e1 - d01[:, None] * e2) / den
-        u2 = (d00[:, None] * e2 - d01[:, None] * e1) / den
-    for a in range(0, n, chunk):
-        rc = r[a:a + chunk]
-        j = np.clip(np.rint((rc[:, 0] - lo[0]) * cells), 0, size[0] - 1).astype(np.int64)
-        i = np.clip(np.rint((rc[:, 1] - lo[1]) * cells), 0, size[1] - 1).astype(np.int64)
-        hit = grid[i, j]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            sel = np.flatnonzero(hit >= 0)
-            h, rs = hit[sel], rc[sel]
-            along = np.einsum("ij,ij->i", unit[h], rs)
-            s = offset[h] / along
-            p = s[:, None] * rs
-            q = p - p0[h]
-            b1 = np.einsum("ij,ij->i", q, u1[h])
-            b2 = np.einsum("ij,ij->i", q, u2[h])
-            c = -along / np.linalg.norm(rs, axis=1)
-        good = np.isfinite(s) & (s > 0) & np.isfinite(b1) & np.isfinite(b2)
-        at = a + sel[good]
-        tri_out[at] = h[good]
-        point[at] = p[good]
-        bary[at] = np.stack([1 - b1 - b2, b1, b2], axis=-1)[good]
-        cos[at] = c[good]
-    return Hits(tri_out.reshape(shape), point.reshape(*shape, 3), bary.reshape(*shape, 3), cos.reshape(shape))
+    """:func:`cast` with the rays met ``chunk`` at a time (the synthetic capture's many
+    supersampled rays), so that its temporary arrays stay a chunk's."""
+    return cast(tri, rays, cells=cells, chunk=chunk)
 
 
 def pixel_rays(camera: Camera, *, supersample: int = 1) -> np.ndarray:
