@@ -325,13 +325,19 @@ def _band_fit_by_hand(uv, points, p, t, L, band):
     return coef[3], se, int(m.sum()), coef[5]
 
 
-@pytest.mark.parametrize("kind", ["cylinder", "cone"])
-def test_the_coarse_to_fine_search_finds_what_every_segment_finds(kind):
-    rng = np.random.default_rng(6)
+def _noisy_cloud(kind: str, *, seed: int, count: int):
+    """``count`` points of a ruled surface 400 mm in front of the camera with 0.5 mm noise:
+    (region, sheet coordinates uv, points)."""
+    rng = np.random.default_rng(seed)
     region, surface, _ = _ruled_surface(kind)
     lo, hi = np.array(region.bounds[:2]), np.array(region.bounds[2:])
-    uv = rng.uniform(lo, hi, (4000, 2))
-    pts = surface(uv) + [0, 0, 400.0] + rng.normal(0, 0.5, (len(uv), 3))
+    uv = rng.uniform(lo, hi, (count, 2))
+    return region, uv, surface(uv) + [0, 0, 400.0] + rng.normal(0, 0.5, (count, 3))
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "cone"])
+def test_the_coarse_to_fine_search_finds_what_every_segment_finds(kind):
+    region, uv, pts = _noisy_cloud(kind, seed=6, count=4000)
     every = ruled.estimate_rulings(region, uv, pts, coarse=1)
     coarse = ruled.estimate_rulings(region, uv, pts)
     assert len(every.segments) >= 4
@@ -343,11 +349,8 @@ def test_the_coarse_to_fine_search_finds_what_every_segment_finds(kind):
 
 @pytest.mark.parametrize("kind", ["cylinder", "cone"])
 def test_all_bands_at_once_match_each_band_fitted_by_hand(kind):
-    rng = np.random.default_rng(5)
-    region, surface, _ = _ruled_surface(kind)
+    region, uv, pts = _noisy_cloud(kind, seed=5, count=3000)
     lo, hi = np.array(region.bounds[:2]), np.array(region.bounds[2:])
-    uv = rng.uniform(lo, hi, (3000, 2))
-    pts = surface(uv) + [0, 0, 400.0] + rng.normal(0, 0.5, (len(uv), 3))
     p = lo + [1.0, 2.0]
     ends = np.array([hi, [hi[0], lo[1] + 10], [lo[0] + 60, hi[1]], [lo[0] + 5, hi[1]], [hi[0] - 20, hi[1] - 70]])
     d = ends - p
